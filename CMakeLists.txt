@@ -1,0 +1,64 @@
+# pm2d — 2D particle model of rubble-stone masonry walls (see README.md).
+cmake_minimum_required(VERSION 3.22)
+project(pm2d VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PM2D_BUILD_TESTS "Build the test suite" ON)
+option(PM2D_BUILD_BENCH "Build the benchmarks" ON)
+
+# A missing dependency stops the configure step naming the Debian package to install.
+macro(pm2d_require pkg debian)
+  find_package(${pkg} ${ARGN} QUIET)
+  if(NOT ${pkg}_FOUND)
+    message(FATAL_ERROR "pm2d: dependency '${pkg}' not found. Install the Debian package: apt-get install ${debian}  (tools/demo and tools/test do this for you when run as root)")
+  endif()
+endmacro()
+
+pm2d_require(OpenMP libgomp1)
+pm2d_require(Eigen3 libeigen3-dev)
+pm2d_require(fmt libfmt-dev)
+pm2d_require(toml11 libtoml11-dev)
+pm2d_require(CLI11 libcli11-dev)
+pm2d_require(ZLIB zlib1g-dev)
+pm2d_require(CGAL libcgal-dev)
+
+# Determinism: no fused multiply-add contraction, so results do not depend on the
+# compiler's choice of instruction (STYLE.md lesson 3).
+add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O3)
+endif()
+
+# Header-only physics (std only).
+add_library(pm2d_kernels INTERFACE)
+target_include_directories(pm2d_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# CGAL is confined to one translation unit (src/generate/laguerre_cgal.cpp): it is slow to
+# compile and nothing else needs it.
+file(GLOB_RECURSE PM2D_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER PM2D_SOURCES EXCLUDE REGEX ".*/src/cli/.*")
+add_library(pm2d_core STATIC ${PM2D_SOURCES})
+target_include_directories(pm2d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pm2d_core PUBLIC pm2d_kernels OpenMP::OpenMP_CXX fmt::fmt toml11::toml11
+                      Eigen3::Eigen ZLIB::ZLIB PRIVATE CGAL::CGAL)
+target_compile_definitions(pm2d_core PUBLIC PM2D_VERSION="${PROJECT_VERSION}"
+                           PM2D_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+file(GLOB PM2D_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(pm2d ${PM2D_CLI_SOURCES})
+target_link_libraries(pm2d PRIVATE pm2d_core CLI11::CLI11)
+
+if(PM2D_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PM2D_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,122 @@
+// The resolved case: every parameter of a run, with the defaults of MODEL.md / CASES.md.
+// Parsed from TOML by src/io/case_file.* (schema-driven: one line per key there), written
+// back as case.resolved.toml. Units SI (m, N, Pa, J/m², m/step under density scaling).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace pm2d {
+
+/// Contact material (MODEL.md §2.3–2.5). sigma_c <= 0 means no compressive cap.
+struct ContactMaterial {
+  double E_bar = 0;    ///< Pa
+  double alpha = 0;    ///< k_s / k_n
+  double sigma_t = 0;  ///< Pa
+  double tau_c = 0;    ///< Pa
+  double mu = 1.0;
+  double G_n = 0;      ///< J/m²
+  double G_s = 0;      ///< J/m²
+  double sigma_c = 0;  ///< Pa, <= 0: none
+};
+
+inline ContactMaterial default_stone_material() {
+  return {8.60e9, 0.11, 8.90e6, 35.7e6, 1.0, 383.8, 56140.3, 0.0};
+}
+inline ContactMaterial default_mortar_material() {
+  return {0.09e9, 0.43, 0.16e6, 0.16e6, 1.0, 1.3, 3.0, 0.80e6};
+}
+
+enum class LawKind : std::uint8_t { Elastic, Softening };
+enum class MassMode : std::uint8_t { DensityScaling, Real };
+enum class LoadingMode : std::uint8_t { Constant, Adaptive };
+enum class SpecimenKind : std::uint8_t { Rectangle, Wall };
+enum class PlatenLaw : std::uint8_t { Cohesive, Frictional };
+
+struct RunSection {
+  std::uint64_t seed = 1;
+  std::uint64_t max_steps = 0;  ///< 0: no step limit
+  int threads = 0;              ///< 0: OpenMP default
+  std::string name;             ///< free label (defaults to the case file stem)
+};
+
+struct SpecimenSection {
+  SpecimenKind kind = SpecimenKind::Rectangle;
+  double width = 0.04, height = 0.04, thickness = 0.04;  ///< m
+  Material material = Material::Mortar;  ///< rectangle: material of all particles
+  double radius_min = 0.714e-3, radius_max = 1.19e-3;     ///< rectangle particles, m
+  double stone_radius_min = 3.0e-3, stone_radius_max = 5.0e-3;   ///< wall, m
+  double mortar_radius_min = 0.714e-3, mortar_radius_max = 1.19e-3;
+  // Wall stones (issue 4).
+  std::string stones_file;             ///< polygon file; empty: generate
+  double stone_area_fraction = 0.75;
+  double stone_size_mean = 0.167;      ///< m
+  double stone_size_spread = 0.3;      ///< relative
+  std::vector<double> through_stone_heights_rel = {1.0 / 3.0, 2.0 / 3.0};
+};
+
+struct MaterialsSection {
+  LawKind law = LawKind::Softening;
+  ContactMaterial ss = default_stone_material();
+  ContactMaterial mm = default_mortar_material();  ///< m–m and m–s
+  ContactMaterial platen = default_mortar_material();  ///< bedding mortar
+  PlatenLaw platen_law = PlatenLaw::Cohesive;
+  double density_stone = 2600, density_mortar = 1800;  ///< kg/m³ (real-mass mode)
+  bool new_contacts = false;  ///< unbonded contacts from disc overlap (MODEL.md §2.1)
+};
+
+struct SolverSection {
+  MassMode mass = MassMode::DensityScaling;
+  double damping = 0.7;  ///< α_d
+  double safety = 0.5;   ///< s
+  double dt = 0.0;       ///< real-mass mode: 0 = automatic; density scaling: ignored (Δt = 1)
+  bool gravity = false;
+  bool top_rotation_free = true;
+  std::uint64_t guard_every_steps = 100;
+};
+
+struct LoadingSection {
+  LoadingMode mode = LoadingMode::Constant;
+  double rate = 1e-8;           ///< m/step (density scaling) or m/s (real masses)
+  double max_disp = 0.0;        ///< m; 0: derived (2 % of the height)
+  double stop_fraction = 0.0;   ///< stop post-peak when σ_v < fraction × peak; 0: off
+  double adaptive_target = 1e-3;  ///< unbalanced-force ratio target
+  double rate_min = 1e-10, rate_max = 1e-7;
+};
+
+struct OutputSection {
+  std::uint64_t every_steps = 1000;
+  std::uint64_t vtk_every_steps = 0;  ///< 0: first and last state only
+  bool vtk = true;
+};
+
+struct CheckpointSection {
+  std::uint64_t every_steps = 0;  ///< 0: off
+  double every_minutes = 30.0;
+  int keep = 3;
+};
+
+struct Case {
+  std::string source_file;  ///< where it was read from (for messages)
+  RunSection run;
+  SpecimenSection specimen;
+  MaterialsSection materials;
+  SolverSection solver;
+  LoadingSection loading;
+  OutputSection output;
+  CheckpointSection checkpoint;
+
+  /// Material of a contact type (m–s uses the mortar material, MODEL.md §2.5).
+  const ContactMaterial& material(ContactType t) const {
+    switch (t) {
+      case ContactType::SS: return materials.ss;
+      case ContactType::Platen: return materials.platen;
+      default: return materials.mm;
+    }
+  }
+};
+
+}  // namespace pm2d

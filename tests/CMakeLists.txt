@@ -1,0 +1,21 @@
+# Every tests/<group>/test_*.cpp is its own executable; its tests are registered with ctest
+# at 1 and 2 threads (OMP_NUM_THREADS) so every test also checks thread-count independence.
+pm2d_require(GTest libgtest-dev)
+include(GoogleTest)
+file(GLOB_RECURSE PM2D_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+list(REMOVE_DUPLICATES PM2D_TEST_SOURCES)
+foreach(src ${PM2D_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(group ${dir} NAME)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE pm2d_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE PM2D_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
+                             PM2D_BINARY="$<TARGET_FILE:pm2d>")
+  add_dependencies(${name} pm2d)
+  foreach(nt 1 2)
+    gtest_discover_tests(${name} TEST_PREFIX "${group}.t${nt}." DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=${nt}" LABELS "${group}")
+  endforeach()
+endforeach()
