@@ -1,0 +1,117 @@
+// Frame module (MODEL.md §4.1, §4.5, §1): SoA storage of the steel-connector nodes,
+// elements and sections; the straight-bar builder; the element force loop; stiffness
+// bounds and density-scaled nodal masses; a damped leap-frog step for the nodes (used by
+// tests and by stand-alone frame runs; the main solver integrates nodes with particles).
+//
+// Element ordering and conflicts: each bar is a chain of consecutive nodes and elements,
+// element k of a bar joins its nodes k and k+1, so elements k and k+1 share a node. The
+// elements with even (odd) index within their bar form a batch in which no two elements
+// touch the same node (frame_element_batches). The force loop takes an explicit order so
+// a coloured parallel loop (src/forces, later) can reuse the same per-element function.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/types.hpp"
+#include "kernels/frame_element.hpp"
+
+namespace pm2d {
+
+/// Fixity bits of a node DOF. A fixed DOF keeps its (prescribed) velocity; its position
+/// still advances with that velocity, and its unbalanced force is the support reaction.
+enum FrameFix : std::uint8_t { kFixU = 1, kFixV = 2, kFixTheta = 4, kFixAll = 7 };
+
+/// Nodes. Hot (solver) columns: x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I
+///   = 11 × 8 = 88 bytes per node.
+/// Cold columns: k_t, k_r (stiffness bounds, 16 bytes), fix (1 byte) = 17 bytes.
+/// Total 105 bytes per node.
+struct FrameNodes {
+  std::vector<Real> x, y, th;    ///< position, total rotation from the reference state
+  std::vector<Real> vx, vy, w;   ///< velocities (half step)
+  std::vector<Real> fx, fy, mz;  ///< force and moment sums of the current step
+  std::vector<Real> inv_m, inv_I;  ///< 0 for a DOF with no mass yet
+  std::vector<Real> k_t, k_r;    ///< Gerschgorin stiffness bounds (§4.5)
+  std::vector<std::uint8_t> fix;  ///< FrameFix bits
+
+  Index size() const { return static_cast<Index>(x.size()); }
+  Index add(Real px, Real py);
+};
+
+/// Elements. Topology and reference: ni, nj (8 bytes), L0, beta0 (16), section (4);
+/// history e_p, thp_i, thp_j (24); last forces N, M_i, M_j (24, output only)
+///   = 76 bytes per element.
+struct FrameElements {
+  std::vector<Index> ni, nj;
+  std::vector<Real> L0, beta0;
+  std::vector<Index> section;
+  std::vector<FrameElementHistory> hist;  ///< AoS: always read and written together
+
+  Index size() const { return static_cast<Index>(ni.size()); }
+};
+
+/// A straight bar: a contiguous range of nodes and elements.
+struct FrameBar {
+  Index first_node = 0, n_nodes = 0;
+  Index first_element = 0, n_elements = 0;
+};
+
+struct FrameStore {
+  FrameNodes nodes;
+  FrameElements elements;
+  std::vector<FrameSection> sections;
+  std::vector<FrameBar> bars;
+
+  Index add_section(const FrameSection& s);
+  /// Append an element between existing nodes a and b; its reference length and chord
+  /// angle are taken from the current node positions (the stress-free state).
+  Index add_element(Index a, Index b, Index section);
+};
+
+/// Build a straight bar from (x0, y) to (x1, y) with n_elements equal elements (20 by
+/// MODEL.md §4.1). Nodes start at rest with θ = 0 and no mass (call
+/// frame_compute_stiffness_bounds and frame_set_density_scaled_masses afterwards).
+/// Returns the index of the bar in store.bars.
+Index frame_build_straight_bar(FrameStore& store, Real x0, Real x1, Real y, Index section,
+                               Index n_elements = 20);
+
+/// Zero fx, fy, mz of every node.
+void frame_clear_forces(FrameStore& store);
+
+/// Internal forces of one element, added to its nodes' force sums (updates its history).
+void frame_element_accumulate(FrameStore& store, Index e);
+
+/// Add every element's internal forces to the node sums, in index order (serial
+/// reference loop).
+void frame_accumulate_element_forces(FrameStore& store);
+
+/// Same, visiting the elements in the given order (e.g. one batch of
+/// frame_element_batches). The result is bitwise independent of thread count only if the
+/// caller fixes the order per node.
+void frame_accumulate_element_forces(FrameStore& store, std::span<const Index> order);
+
+/// The two conflict-free batches: elements with even, then odd, index within their bar.
+struct FrameBatches {
+  std::vector<Index> even, odd;
+};
+FrameBatches frame_element_batches(const FrameStore& store);
+
+/// Reset k_t, k_r of every node to the sum of its element bounds (MODEL.md §4.5).
+/// Interfaces and end plates add their own contributions to k_t, k_r afterwards.
+void frame_compute_stiffness_bounds(FrameStore& store);
+
+/// Density scaling (MODEL.md §1): m = k_t (Δt/(2s))², I = k_r (Δt/(2s))², defaults
+/// Δt = 1, s = 0.5. A node with zero bound gets inv_m = 0 (it would be unconstrained).
+void frame_set_density_scaled_masses(FrameStore& store, Real dt = 1, Real s = 0.5);
+
+/// Damped leap-frog step of all nodes from their current force sums (MODEL.md §1, local
+/// non-viscous damping α). Fixed DOFs (FrameFix) keep their velocity.
+void frame_leapfrog_step(FrameStore& store, Real dt = 1, Real alpha = 0.7);
+
+/// Largest unbalanced force and moment over the free DOFs (for dynamic relaxation).
+struct FrameResidual {
+  Real force = 0, moment = 0;
+};
+FrameResidual frame_max_unbalanced(const FrameStore& store);
+
+}  // namespace pm2d
