@@ -40,14 +40,22 @@ endif()
 add_library(pm2d_kernels INTERFACE)
 target_include_directories(pm2d_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# CGAL is confined to one translation unit (src/generate/laguerre_cgal.cpp): it is slow to
-# compile and nothing else needs it.
+# CGAL is confined to the *_cgal.cpp translation units, built as their own object library:
+# it is slow to compile, and its target adds -frounding-math, which must not reach the
+# force loops.
 file(GLOB_RECURSE PM2D_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER PM2D_SOURCES EXCLUDE REGEX ".*/src/cli/.*")
-add_library(pm2d_core STATIC ${PM2D_SOURCES})
+set(PM2D_CGAL_SOURCES ${PM2D_SOURCES})
+list(FILTER PM2D_CGAL_SOURCES INCLUDE REGEX ".*_cgal\\.cpp$")
+list(FILTER PM2D_SOURCES EXCLUDE REGEX ".*_cgal\\.cpp$")
+add_library(pm2d_cgal OBJECT ${PM2D_CGAL_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/generate/cgal_unit.cxx)
+target_include_directories(pm2d_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pm2d_cgal PRIVATE CGAL::CGAL fmt::fmt)
+add_library(pm2d_core STATIC ${PM2D_SOURCES} $<TARGET_OBJECTS:pm2d_cgal>)
 target_include_directories(pm2d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pm2d_core PUBLIC pm2d_kernels OpenMP::OpenMP_CXX fmt::fmt toml11::toml11
-                      Eigen3::Eigen ZLIB::ZLIB PRIVATE CGAL::CGAL)
+                      Eigen3::Eigen ZLIB::ZLIB)
+target_link_libraries(pm2d_core PRIVATE gmp mpfr)
 target_compile_definitions(pm2d_core PUBLIC PM2D_VERSION="${PROJECT_VERSION}"
                            PM2D_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

@@ -1,0 +1,68 @@
+// pm2d command line (CASES.md §3):
+//   pm2d run CASE.toml [--out DIR] [--threads N] [--set key=value]...
+//   pm2d info CASE.toml [--set key=value]...
+//   pm2d generate CASE.toml --out DIR [--set key=value]...
+// Exit codes: 0 completed, 1 failed (bad input, instability), 2 usage, 3 interrupted.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fmt/format.h>
+#include <iostream>
+
+#include "driver/run.hpp"
+#include "io/case_file.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pm2d;
+  CLI::App app{"pm2d — 2D particle model of rubble-stone masonry walls (version " PM2D_VERSION ")"};
+  app.require_subcommand(1);
+  std::string case_path, out_dir;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool quiet = false;
+
+  auto* run = app.add_subcommand("run", "run a case");
+  run->add_option("case", case_path, "case file (TOML)")->required();
+  run->add_option("--out", out_dir, "output folder (default: out/<case name>)");
+  run->add_option("--threads", threads, "OpenMP threads (default: case run.threads, else all cores)")->check(CLI::Range(1, 4096));
+  run->add_option("--set", sets, "override a case key: --set loading.max_disp=0.004");
+  run->add_flag("--quiet", quiet, "no progress output");
+
+  auto* info = app.add_subcommand("info", "model size, modules assembled, stiffness bounds, estimated steps");
+  info->add_option("case", case_path, "case file (TOML)")->required();
+  info->add_option("--set", sets, "override a case key");
+
+  auto* gen = app.add_subcommand("generate", "build the assembly only (VTK + stats)");
+  gen->add_option("case", case_path, "case file (TOML)")->required();
+  gen->add_option("--out", out_dir, "output folder")->required();
+  gen->add_option("--set", sets, "override a case key");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+
+  try {
+    Case cs = load_case(case_path, sets);
+    RunOptions opt;
+    opt.out_dir = out_dir.empty() ? (std::filesystem::path("out") / cs.run.name).string() : out_dir;
+    opt.threads = threads;
+    opt.quiet = quiet;
+    if (*info) {
+      std::cout << info_case(cs);
+      return kExitCompleted;
+    }
+    if (*gen) return generate_case(cs, opt);
+    install_signal_handlers();
+    return run_case(cs, opt);
+  } catch (const InputError& e) {
+    std::cerr << "pm2d: error: " << e.what() << "\n";
+    return kExitFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "pm2d: error: " << e.what() << "\n";
+    return kExitFailed;
+  }
+}

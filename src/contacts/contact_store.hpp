@@ -1,0 +1,93 @@
+// Structure-of-arrays stores of contacts (MODEL.md §2) and of particle–wall contacts
+// (platens §3.2, later end plates §4.4).
+//
+// Contacts are stored in batch order: the colouring (src/contacts/colouring.*) permutes the
+// columns once at set-up so that every batch is a contiguous index range; the serial
+// reference loop then visits contacts in the same order as the coloured loop, which makes
+// the two bitwise identical (STYLE.md lessons 2 and 8).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "contacts/colouring.hpp"
+#include "core/field_table.hpp"
+#include "core/types.hpp"
+
+namespace pm2d {
+
+/// History of the contact law (MODEL.md §2.4) as columns: 6 doubles + 1 B = 49 B/contact.
+struct HistoryColumns {
+  std::vector<Real> Fn, Fs;          ///< N; Fn > 0 tension, Fs in the contact's tangent frame
+  std::vector<Real> un, us;          ///< accumulated opening / slip at the contact point, m
+  std::vector<Real> un_max, us_max;  ///< largest opening, largest |slip|
+  std::vector<std::uint8_t> crack;   ///< 0 intact, 1 cracked tensile, 2 cracked shear
+  std::vector<Real> dissipated;      ///< J, cumulative damage/friction work of the contact
+
+  template <class F>
+  void for_each_history(F&& f) {
+    f("Fn", Fn, kHot | kCheckpoint | kHash | kVtk);
+    f("Fs", Fs, kHot | kCheckpoint | kHash);
+    f("un", un, kHot | kCheckpoint | kHash);
+    f("us", us, kHot | kCheckpoint | kHash);
+    f("un_max", un_max, kHot | kCheckpoint | kHash);
+    f("us_max", us_max, kHot | kCheckpoint | kHash);
+    f("crack", crack, kHot | kCheckpoint | kHash | kVtk);
+    f("dissipated", dissipated, kHot | kCheckpoint);
+  }
+};
+
+/// Particle–particle contacts. Per contact: a, b (8 B), A, d0, fa (24 B), type (1 B),
+/// L (8 B, cold) + history (57 B) ≈ 98 B/contact.
+struct ContactStore : HistoryColumns {
+  std::vector<Index> a, b;       ///< particle indices
+  std::vector<Real> A;           ///< A_c = L_c t, m²
+  std::vector<Real> d0;          ///< initial centre distance d, m
+  std::vector<Real> fa;          ///< d_A / d: contact point on the line of centres
+  std::vector<ContactType> type; ///< s–s, m–s, m–m
+  std::vector<Real> L;           ///< L_c, m (cold)
+  std::vector<Batch> batches;    ///< contiguous ranges, in execution order
+
+  std::size_t size() const { return a.size(); }
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("a", a, kHot | kCheckpoint);
+    f("b", b, kHot | kCheckpoint);
+    f("A", A, kHot | kCheckpoint);
+    f("d0", d0, kHot | kCheckpoint);
+    f("fa", fa, kHot | kCheckpoint);
+    f("type", type, kCheckpoint | kVtk);
+    f("L", L, kCheckpoint);
+    for_each_history(f);
+  }
+};
+
+/// Particle–wall contacts: the wall is a rigid body (platen or plate) whose surface is a
+/// line; the contact point is the particle centre's projection on it (MODEL.md §3.2).
+/// Per contact: p (4 B), wall, type (2 B), A, h0 (16 B), contact point xc, yc (16 B, written by the
+/// kernel for the wall's reaction) + history (57 B) ≈ 94 B/contact.
+struct WallContactStore : HistoryColumns {
+  std::vector<Index> p;                 ///< particle
+  std::vector<std::uint8_t> wall;       ///< index into the wall table of the World
+  std::vector<ContactType> type;        ///< Platen or Plate (selects the law)
+  std::vector<Real> A;                  ///< m²
+  std::vector<Real> h0;                 ///< initial centre-to-surface distance, m
+  std::vector<Real> xc, yc;             ///< current contact point
+  std::vector<Batch> batches;
+
+  std::size_t size() const { return p.size(); }
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("p", p, kHot | kCheckpoint);
+    f("wall", wall, kHot | kCheckpoint);
+    f("type", type, kCheckpoint | kVtk);
+    f("A", A, kHot | kCheckpoint);
+    f("h0", h0, kHot | kCheckpoint);
+    f("xc", xc, kHot);
+    f("yc", yc, kHot);
+    for_each_history(f);
+  }
+};
+
+}  // namespace pm2d

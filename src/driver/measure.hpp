@@ -1,0 +1,40 @@
+// Curve rows and the specimen measurements of CASES.md §1: initial modulus E (secant fit on
+// 10–40 % of the peak, pre-peak branch), Poisson's ratio ν (lateral strain from the mean
+// horizontal displacement of the particles on the two side faces, same window), peak.
+#pragma once
+#include <vector>
+
+#include "solver/solver.hpp"
+
+namespace pm2d {
+
+struct CurvePoint {
+  Monitor m;
+  double lateral_strain = 0;  ///< (ū_right − ū_left) / W, expansion positive
+};
+
+class CurveRecorder {
+ public:
+  explicit CurveRecorder(const World& w) : w_(w) {}
+  const CurvePoint& record(const Solver& s);
+  const std::vector<CurvePoint>& points() const { return pts_; }
+  void restore(std::vector<CurvePoint> p) { pts_ = std::move(p); }
+
+ private:
+  const World& w_;
+  std::vector<CurvePoint> pts_;
+};
+
+struct Elastic {
+  double E = 0;   ///< Pa
+  double nu = 0;
+  int points = 0; ///< rows in the fit window
+};
+
+/// Least-squares slopes through the rows with 0.1 σ_peak ≤ σ ≤ 0.4 σ_peak before the peak.
+Elastic fit_elastic(const std::vector<CurvePoint>& pts, double height, double lo = 0.1, double hi = 0.4);
+
+/// Lateral strain of a World (used by record()).
+double lateral_strain(const World& w);
+
+}  // namespace pm2d

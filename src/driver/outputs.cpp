@@ -1,0 +1,166 @@
+#include "driver/outputs.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "io/case_file.hpp"
+#include "io/json.hpp"
+#include "io/vtk.hpp"
+#include "scene/assemble.hpp"
+
+namespace pm2d {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& RunOutputs::curve_columns() {
+  // The first nine are the contract of CASES.md §4; the energy tally and checks follow.
+  static const std::vector<std::string> cols = {
+      "step", "disp_mm", "stress_MPa", "platen_rot_rad", "cracks_tensile", "cracks_shear",
+      "cracked_in_compression", "kinetic_energy_J", "unbalanced_ratio", "strain_energy_J",
+      "work_J", "damping_J", "dissipated_J", "energy_error", "bottom_stress_MPa",
+      "lateral_strain", "rate_m_per_step"};
+  return cols;
+}
+
+struct RunOutputs::Vtk {
+  PvdSeries particles, contacts, platens;
+  int index = 0;
+  std::uint64_t last_step = ~0ull;
+  explicit Vtk(const std::string& dir)
+      : particles(dir, "particles"), contacts(dir, "contacts"), platens(dir, "platens") {}
+};
+
+RunOutputs::RunOutputs(std::string dir, const World& w) : dir_(std::move(dir)) {
+  (void)w;
+  if (w.cs.output.vtk) {
+    fs::create_directories(fs::path(dir_) / "vtk");
+    vtk_ = std::make_unique<Vtk>((fs::path(dir_) / "vtk").string());
+  }
+}
+RunOutputs::~RunOutputs() = default;
+
+void RunOutputs::curve_row(const CurvePoint& p) {
+  if (!curve_) curve_ = std::make_unique<CsvWriter>((fs::path(dir_) / "curve.csv").string(), curve_columns());
+  const Monitor& m = p.m;
+  curve_->row({m.step, m.disp_mm, m.stress_MPa, m.platen_rot, m.cracks_tensile, m.cracks_shear,
+               m.cracked_in_compression, m.kinetic, m.unbalanced_ratio, m.strain, m.work_ext,
+               m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate});
+}
+
+void RunOutputs::vtk_state(World& w, const Solver& s) {
+  if (!vtk_ || vtk_->last_step == w.step) return;
+  vtk_->last_step = w.step;
+  const fs::path dir = fs::path(dir_) / "vtk";
+  const std::string tag = fmt::format("{:06d}", vtk_->index++);
+  const ParticleStore& P = w.P;
+  const std::size_t n = P.size();
+  std::vector<double> ux(n), uy(n);
+  for (std::size_t i = 0; i < n; ++i) { ux[i] = P.x[i] - P.x0[i]; uy[i] = P.y[i] - P.y0[i]; }
+  static_assert(sizeof(Material) == 1 && sizeof(ContactType) == 1);
+  const std::string pf = "particles_" + tag + ".vtu";
+  write_vtu_points((dir / pf).string(), n, P.x.data(), P.y.data(),
+                   {VtkField::scalar("radius", P.r.data()),
+                    VtkField::scalar("material", reinterpret_cast<const std::uint8_t*>(P.material.data())),
+                    VtkField::scalar("stone_id", P.stone.data()), VtkField::scalar("id", P.id.data()),
+                    VtkField::vector2("displacement", ux.data(), uy.data()),
+                    VtkField::scalar("rotation", P.th.data())});
+  vtk_->particles.add(static_cast<double>(w.step), pf);
+
+  const ContactStore& C = w.C;
+  std::vector<std::int32_t> conn(2 * C.size());
+  std::vector<double> dmg(C.size());
+  for (std::size_t i = 0; i < C.size(); ++i) {
+    conn[2 * i] = C.a[i]; conn[2 * i + 1] = C.b[i];
+    const law::State st{C.Fn[i], C.Fs[i], C.un[i], C.us[i], C.un_max[i], C.us_max[i], C.crack[i]};
+    dmg[i] = law::damage(s.laws().params[static_cast<int>(C.type[i])], C.A[i], C.d0[i], st).D;
+  }
+  const std::string cf = "contacts_" + tag + ".vtu";
+  write_vtu_lines((dir / cf).string(), n, P.x.data(), P.y.data(), C.size(), conn.data(),
+                  {VtkField::scalar("damage", dmg.data()), VtkField::scalar("crack_type", C.crack.data()),
+                   VtkField::scalar("normal_force", C.Fn.data()),
+                   VtkField::scalar("contact_type", reinterpret_cast<const std::uint8_t*>(C.type.data()))});
+  vtk_->contacts.add(static_cast<double>(w.step), cf);
+
+  // Platens as line segments across the specimen width, rotated with the platen.
+  std::vector<double> px, py;
+  std::vector<std::int32_t> pc;
+  std::vector<std::int32_t> wid;
+  const double half = 0.5 * w.cs.specimen.width;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& W = w.walls[k];
+    const V2 t = perp(W.normal());
+    const V2 p0 = W.X - half * t, p1 = W.X + half * t;
+    pc.push_back(static_cast<std::int32_t>(px.size())); px.push_back(p0.x); py.push_back(p0.y);
+    pc.push_back(static_cast<std::int32_t>(px.size())); px.push_back(p1.x); py.push_back(p1.y);
+    wid.push_back(static_cast<std::int32_t>(k));
+  }
+  const std::string wf = "platens_" + tag + ".vtu";
+  write_vtu_lines((dir / wf).string(), px.size(), px.data(), py.data(), wid.size(), pc.data(),
+                  {VtkField::scalar("wall", wid.data())});
+  vtk_->platens.add(static_cast<double>(w.step), wf);
+}
+
+namespace {
+void model_keys(JsonObject& j, World& w) {
+  j.object("particles").set("stone", w.stats.stone_particles).set("mortar", w.stats.mortar_particles);
+  auto& c = j.object("contacts");
+  for (int k = 0; k < kContactTypes; ++k) {
+    const auto t = static_cast<ContactType>(k);
+    if (t == ContactType::Plate && w.stats.contacts_by_type[k] == 0) continue;
+    c.set(contact_type_name(t), w.stats.contacts_by_type[k]);
+  }
+}
+}  // namespace
+
+void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, const std::string& status,
+                         const std::string& message, double wall_seconds, double step_seconds, int threads) {
+  JsonObject j;
+  j.set("status", status);
+  if (!message.empty()) j.set("message", message);
+  j.set("case", w.cs.run.name);
+  j.set("peak_stress_MPa", s.peak_stress * 1e-6);
+  j.set("disp_at_peak_mm", s.disp_at_peak * 1e3);
+  const Elastic el = fit_elastic(rec.points(), w.cs.specimen.height);
+  j.set("E_initial_GPa", el.E * 1e-9);
+  j.set("nu", el.nu);
+  j.set("fit_points", el.points);
+  model_keys(j, w);
+  j.set("bar_links", 0);
+  j.set("steps", w.step);
+  j.set("wall_seconds", wall_seconds);
+  j.set("step_seconds", step_seconds);
+  const double updates = static_cast<double>(w.C.size() + w.WC.size()) * static_cast<double>(w.step);
+  j.set("contact_updates_per_s", step_seconds > 0 ? updates / step_seconds : 0.0);
+  j.set("state_hash", state_hash(w));
+  j.set("threads", threads);
+  j.set("version", PM2D_VERSION);
+  if (!rec.points().empty()) {
+    const Monitor& m = rec.points().back().m;
+    auto& e = j.object("energy");
+    e.set("work_J", m.work_ext).set("strain_J", m.strain).set("kinetic_J", m.kinetic)
+        .set("damping_J", m.damping).set("dissipated_J", m.dissipated).set("relative_error", m.energy_error);
+    j.set("final_disp_mm", m.disp_mm);
+    j.set("final_stress_MPa", m.stress_MPa);
+  }
+  j.set("dt", w.dt);
+  j.set("critical_dt", s.critical_dt());
+  write_file_atomic((fs::path(dir_) / "summary.json").string(), j.dump());
+}
+
+void RunOutputs::generation_summary(World& w) {
+  JsonObject j;
+  j.set("status", "completed");
+  j.set("case", w.cs.run.name);
+  model_keys(j, w);
+  j.set("stones", w.stats.stones);
+  j.set("stone_area_fraction", w.stats.stone_area_fraction);
+  j.object("packing_fraction").set("stone", w.stats.packing_fraction_stone).set("mortar", w.stats.packing_fraction_mortar);
+  j.set("generation_seconds", w.stats.generation_seconds);
+  j.set("colours", w.stats.colours);
+  j.set("overflow", w.stats.overflow);
+  j.set("state_hash", state_hash(w));
+  j.set("version", PM2D_VERSION);
+  write_file_atomic((fs::path(dir_) / "summary.json").string(), j.dump());
+}
+
+}  // namespace pm2d

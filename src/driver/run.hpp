@@ -1,0 +1,32 @@
+// The run driver behind `pm2d run` / `info` / `generate`: case → World → steps → outputs
+// (CASES.md §3–4). Kept out of src/cli so that system tests can call it in-process.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "scene/case.hpp"
+
+namespace pm2d {
+
+enum ExitCode : int { kExitCompleted = 0, kExitFailed = 1, kExitUsage = 2, kExitInterrupted = 3 };
+
+struct RunOptions {
+  std::string out_dir;     ///< output folder (created)
+  int threads = 0;         ///< 0: case value, then OpenMP default
+  bool quiet = false;      ///< no progress output at all (tests)
+};
+
+/// Runs the case; returns the exit code of CASES.md §3. Writes everything into out_dir.
+int run_case(const Case& cs, const RunOptions& opt);
+
+/// `pm2d info`: model size, modules, stiffness bounds, estimated steps. Returns the text.
+std::string info_case(const Case& cs);
+
+/// `pm2d generate`: the assembly only (summary.json + VTK), no step.
+int generate_case(const Case& cs, const RunOptions& opt);
+
+/// Set by SIGINT/SIGTERM; the step loop checks it after each step.
+void install_signal_handlers();
+bool stop_requested();
+
+}  // namespace pm2d

@@ -1,0 +1,73 @@
+// Structure-of-arrays particle store (MODEL.md §1).
+//
+// Hot columns (read/written by the step): x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I
+//   = 11 doubles = 88 B/particle.
+// Cold columns: r, x0, y0 (initial centre, for displacement output), m, I, k_t, k_th
+//   (stiffness bounds, MODEL.md §2.6), e_damp (cumulative damping dissipation, written once
+//   per step by the integrator and summed in fixed order at output so that the energy
+//   balance is thread-count independent), material (1 B), stone id (4 B), stable id (4 B)
+//   = 8 doubles + 9 B = 73 B/particle.
+// Total ≈ 161 B/particle.
+//
+// Particle indices are the storage order; `id` is the stable id given at generation, kept
+// through the spatial reordering (src/particles/ordering.*) so outputs can refer to it.
+#pragma once
+#include <vector>
+
+#include "core/field_table.hpp"
+#include "core/types.hpp"
+
+namespace pm2d {
+
+struct ParticleStore {
+  // hot
+  std::vector<Real> x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I;
+  // cold
+  std::vector<Real> r, x0, y0, m, I, k_t, k_th, e_damp;
+  std::vector<Material> material;
+  std::vector<Index> stone;  ///< stone id, −1 for mortar
+  std::vector<Index> id;     ///< stable id
+
+  std::size_t size() const { return x.size(); }
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("x", x, kHot | kCheckpoint | kHash);
+    f("y", y, kHot | kCheckpoint | kHash);
+    f("theta", th, kHot | kCheckpoint | kHash | kVtk);
+    f("vx", vx, kHot | kCheckpoint | kHash);
+    f("vy", vy, kHot | kCheckpoint | kHash);
+    f("omega", w, kHot | kCheckpoint | kHash);
+    f("fx", fx, kHot | kHash);
+    f("fy", fy, kHot | kHash);
+    f("mz", mz, kHot | kHash);
+    f("inv_m", inv_m, kHot | kCheckpoint);
+    f("inv_I", inv_I, kHot | kCheckpoint);
+    f("radius", r, kCheckpoint | kVtk);
+    f("x0", x0, kCheckpoint);
+    f("y0", y0, kCheckpoint);
+    f("mass", m, kCheckpoint);
+    f("inertia", I, kCheckpoint);
+    f("k_t", k_t, kCheckpoint);
+    f("k_theta", k_th, kCheckpoint);
+    f("e_damp", e_damp, kCheckpoint);
+    f("material", material, kCheckpoint | kVtk);
+    f("stone_id", stone, kCheckpoint | kVtk);
+    f("id", id, kCheckpoint | kVtk);
+  }
+
+  /// Append a particle at rest (forces zero, masses set later by the solver).
+  Index add(Real px, Real py, Real radius, Material mat, Index stone_id) {
+    const Index i = static_cast<Index>(size());
+    for_each_field([](const char*, auto& col, unsigned) { col.emplace_back(); });
+    x[i] = x0[i] = px;
+    y[i] = y0[i] = py;
+    r[i] = radius;
+    material[i] = mat;
+    stone[i] = stone_id;
+    id[i] = i;
+    return i;
+  }
+};
+
+}  // namespace pm2d

@@ -1,0 +1,220 @@
+#include "solver/solver.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "kernels/integrator.hpp"
+
+namespace pm2d {
+
+Solver::Solver(World& w) : w_(w), lt_(make_law_table(w.cs)) {
+  rate = w.cs.loading.rate;
+  setup();
+}
+
+// Gerschgorin stiffness bounds (MODEL.md §2.6) → masses (§1).
+void Solver::setup() {
+  ParticleStore& P = w_.P;
+  const std::size_t n = P.size();
+  std::fill(P.k_t.begin(), P.k_t.end(), 0.0);
+  std::fill(P.k_th.begin(), P.k_th.end(), 0.0);
+  const ContactStore& C = w_.C;
+  for (std::size_t i = 0; i < C.size(); ++i) {
+    const law::Params& p = lt_.params[static_cast<int>(C.type[i])];
+    const Real kn = p.E_bar * C.A[i] / C.d0[i], ks = p.alpha * kn;
+    const Real dA = C.fa[i] * C.d0[i], dB = C.d0[i] - dA;
+    P.k_t[C.a[i]] += 2 * (kn + ks);
+    P.k_t[C.b[i]] += 2 * (kn + ks);
+    P.k_th[C.a[i]] += ks * dA * (dA + dB);
+    P.k_th[C.b[i]] += ks * dB * (dA + dB);
+  }
+  for (Wall& W : w_.walls) W.k_th = 0;
+  const WallContactStore& WC = w_.WC;
+  for (std::size_t i = 0; i < WC.size(); ++i) {
+    const law::Params& p = lt_.params[static_cast<int>(WC.type[i])];
+    const Real kn = p.E_bar * WC.A[i] / WC.h0[i], ks = p.alpha * kn;
+    P.k_t[WC.p[i]] += 2 * (kn + ks);
+    P.k_th[WC.p[i]] += ks * WC.h0[i] * WC.h0[i];
+    // Wall rotation about X [choice, MODEL.md is silent]: Σ 2 (k_n r_t² + k_s r_n²) with r
+    // the lever of the contact point in the wall frame.
+    Wall& W = w_.walls[WC.wall[i]];
+    const V2 r = V2{P.x[WC.p[i]], P.y[WC.p[i]]} - W.X;
+    const V2 nn = W.normal();
+    const Real rt = dot(r, perp(nn)), rn = dot(r, nn);
+    W.k_th += 2 * (kn * rt * rt + ks * rn * rn);
+  }
+  const SolverSection& S = w_.cs.solver;
+  if (S.mass == MassMode::DensityScaling) {
+    w_.dt = 1.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      P.m[i] = integ::scaled_mass(P.k_t[i], w_.dt, S.safety);
+      P.I[i] = integ::scaled_mass(P.k_th[i], w_.dt, S.safety);
+    }
+    dt_crit_ = 2.0 * S.safety * w_.dt;  // by construction: 2√(m/k) = Δt / s
+  } else {
+    const Real t = w_.cs.specimen.thickness;
+    dt_crit_ = INFINITY;
+    Index worst = kNone;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Real rho = P.material[i] == Material::Stone ? w_.cs.materials.density_stone
+                                                        : w_.cs.materials.density_mortar;
+      P.m[i] = rho * M_PI * P.r[i] * P.r[i] * t;
+      P.I[i] = 0.5 * P.m[i] * P.r[i] * P.r[i];
+      const Real dc = std::min(integ::critical_dt(P.m[i], P.k_t[i]), integ::critical_dt(P.I[i], P.k_th[i]));
+      if (dc < dt_crit_) { dt_crit_ = dc; worst = static_cast<Index>(i); }
+    }
+    if (S.dt > 0) {
+      if (S.dt > dt_crit_)
+        throw InputError(fmt::format(
+            "{}: solver.dt = {:g} s is above the critical timestep {:g} s (particle {}, radius "
+            "{:g} m, stiffness bound {:g} N/m); use solver.dt <= {:g} or 0 for automatic",
+            w_.cs.source_file, S.dt, dt_crit_, worst, worst >= 0 ? P.r[worst] : 0.0,
+            worst >= 0 ? P.k_t[worst] : 0.0, dt_crit_));
+      w_.dt = S.dt;
+    } else {
+      w_.dt = S.safety * dt_crit_;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    P.inv_m[i] = P.m[i] > 0 ? 1.0 / P.m[i] : 0.0;  // an isolated particle feels no force
+    P.inv_I[i] = P.I[i] > 0 ? 1.0 / P.I[i] : 0.0;
+  }
+  for (Wall& W : w_.walls) {
+    W.I = integ::scaled_mass(W.k_th, w_.dt, S.safety);
+    W.inv_I = (W.rot_free && W.I > 0) ? 1.0 / W.I : 0.0;
+  }
+}
+
+double Solver::stress() const {
+  const SpecimenSection& s = w_.cs.specimen;
+  return w_.walls[kTopPlaten].F.y / (s.width * s.thickness);
+}
+double Solver::disp() const { return w_.walls[kTopPlaten].X0.y - w_.walls[kTopPlaten].X.y; }
+
+void Solver::integrate_omp() {
+  ParticleStore& P = w_.P;
+  const Index n = static_cast<Index>(P.size());
+  const Real a = w_.cs.solver.damping, dt = w_.dt;
+  const bool grav = w_.cs.solver.gravity;
+#pragma omp for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const Real fy = grav ? P.fy[i] - 9.81 * P.m[i] : P.fy[i];
+    Real pw = integ::damped_dof(P.x[i], P.vx[i], P.fx[i], P.inv_m[i], a, dt);
+    pw += integ::damped_dof(P.y[i], P.vy[i], fy, P.inv_m[i], a, dt);
+    pw += integ::damped_dof(P.th[i], P.w[i], P.mz[i], P.inv_I[i], a, dt);
+    P.e_damp[i] -= pw * dt;
+  }
+}
+
+// Walls: reaction, external work (trapezoid over the step's displacement, consistent with
+// the incremental contact law), loading, integration. Serial and tiny.
+void Solver::walls_single() {
+  wall_reactions(w_);
+  Wall& top = w_.walls[kTopPlaten];
+  const V2 F = top.F;
+  // Work of the imposed translation on the assembly: the force on the assembly is −F.
+  work_ext += -0.5 * dot(prev_top_force + F, top.v) * w_.dt;
+  prev_top_force = F;
+  const double s = stress();
+  if (s > peak_stress) { peak_stress = s; disp_at_peak = disp(); }
+  for (Wall& W : w_.walls) {
+    if (W.rot_free && W.inv_I > 0) {
+      Real pw = integ::damped_dof(W.phi, W.w, W.M, W.inv_I, w_.cs.solver.damping, w_.dt);
+      W.work -= pw * w_.dt;  // damping dissipation of the wall's rotation
+    }
+    if (W.moves) W.X = W.X + w_.dt * W.v;
+  }
+  top.v = {0.0, -rate};  // imposed for the next step (compression)
+}
+
+void Solver::step() {
+  wall_kinematics(w_, wk_);
+#pragma omp parallel
+  {
+    zero_forces_omp(w_);
+    pair_forces_omp(w_, lt_, energy);
+    wall_forces_omp(w_, lt_, wk_, energy);
+#pragma omp single
+    walls_single();
+    integrate_omp();
+  }
+  ++w_.step;
+}
+
+void Solver::step_reference() {
+  wall_kinematics(w_, wk_);
+  reference_forces(w_, lt_, wk_, energy);
+  // reference_forces already summed the reactions; walls_single sums them again (same order).
+  walls_single();
+  integrate_omp();
+  ++w_.step;
+}
+
+Monitor Solver::measure() const {
+  Monitor m;
+  const ParticleStore& P = w_.P;
+  m.step = w_.step;
+  m.disp_mm = disp() * 1e3;
+  m.stress_MPa = stress() * 1e-6;
+  const SpecimenSection& sp = w_.cs.specimen;
+  m.bottom_stress_MPa = -w_.walls[kBottomPlaten].F.y / (sp.width * sp.thickness) * 1e-6;
+  m.platen_rot = w_.walls[kTopPlaten].phi;
+  m.rate = rate;
+  double fres = 0, fcon = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    m.kinetic += 0.5 * (P.m[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]) + P.I[i] * P.w[i] * P.w[i]);
+    m.damping += P.e_damp[i];
+    fres += std::sqrt(P.fx[i] * P.fx[i] + P.fy[i] * P.fy[i]);
+  }
+  for (const Wall& W : w_.walls) { m.kinetic += 0.5 * W.I * W.w * W.w; m.damping += W.work; }
+  auto tally = [&](const auto& C, auto dist, auto type) {
+    for (std::size_t i = 0; i < C.size(); ++i) {
+      const law::Params& p = lt_.params[static_cast<int>(type(i))];
+      const Real kn = p.E_bar * C.A[i] / dist(i), ks = p.alpha * kn;
+      m.strain += 0.5 * C.Fn[i] * C.Fn[i] / kn + 0.5 * C.Fs[i] * C.Fs[i] / ks;
+      m.dissipated += C.dissipated[i];
+      fcon += std::sqrt(C.Fn[i] * C.Fn[i] + C.Fs[i] * C.Fs[i]);
+      if (C.crack[i] == 1) ++m.cracks_tensile;
+      if (C.crack[i] == 2) ++m.cracks_shear;
+      if (C.crack[i] != 0 && C.Fn[i] < 0) ++m.cracked_in_compression;
+    }
+  };
+  tally(w_.C, [&](std::size_t i) { return w_.C.d0[i]; }, [&](std::size_t i) { return w_.C.type[i]; });
+  tally(w_.WC, [&](std::size_t i) { return w_.WC.h0[i]; }, [&](std::size_t i) { return w_.WC.type[i]; });
+  const std::size_t nc = w_.C.size() + w_.WC.size();
+  m.unbalanced_ratio = (fcon > 0 && P.size() > 0) ? (fres / P.size()) / (fcon / nc) : 0.0;
+  m.work_ext = work_ext;
+  const double balance = m.kinetic + m.strain + m.damping + m.dissipated;
+  m.energy_error = work_ext > 0 ? std::fabs(work_ext - balance) / work_ext : 0.0;
+  return m;
+}
+
+StopReason Solver::check_stop() const {
+  const Case& cs = w_.cs;
+  if (cs.run.max_steps > 0 && w_.step >= cs.run.max_steps) return StopReason::MaxSteps;
+  const double maxd = cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
+  if (disp() >= maxd) return StopReason::MaxDisp;
+  if (cs.loading.stop_fraction > 0 && peak_stress > 0 && disp() > disp_at_peak &&
+      stress() < cs.loading.stop_fraction * peak_stress)
+    return StopReason::PostPeak;
+  return StopReason::None;
+}
+
+void Solver::guard() const {
+  const ParticleStore& P = w_.P;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    if (!std::isfinite(P.x[i]) || !std::isfinite(P.y[i]) || !std::isfinite(P.vx[i]) ||
+        !std::isfinite(P.vy[i]) || !std::isfinite(P.w[i]) || !std::isfinite(P.th[i]))
+      throw InstabilityError(fmt::format(
+          "non-finite state at step {} in particle {} (stable id {}, radius {:g} m): the timestep "
+          "is probably above the critical value (Δt = {:g}, critical {:g}) or the stiffness "
+          "contrast of its contacts is too high",
+          w_.step, i, P.id[i], P.r[i], w_.dt, dt_crit_));
+  }
+  for (std::size_t i = 0; i < w_.C.size(); ++i)
+    if (!std::isfinite(w_.C.Fn[i]) || !std::isfinite(w_.C.Fs[i]))
+      throw InstabilityError(fmt::format("non-finite force at step {} in contact {} (particles {}–{})",
+                                         w_.step, i, w_.C.a[i], w_.C.b[i]));
+}
+
+}  // namespace pm2d

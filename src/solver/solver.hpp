@@ -1,0 +1,80 @@
+// The step. Start reading here.
+//
+//   one step (t → t+Δt), inside one OpenMP parallel region:
+//   ┌ zero particle forces                                   omp for
+//   ├ pair-contact batches  F(x(t), v(t−½))                  omp for per batch (coloured)
+//   ├ wall-contact batches (platens, plates)                 omp for per batch
+//   ├ wall reactions, loading control, wall integration      omp single (small, fixed order)
+//   └ particle integration: damping, v(t+½), x(t+Δt)          omp for
+//
+// Masses come from density scaling (default, Δt = 1) or are real with the critical Δt
+// (MODEL.md §1). All accumulation orders are fixed, so the state after N steps is bitwise
+// identical at any thread count (tests/system/test_determinism.cpp).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "forces/forces.hpp"
+#include "scene/world.hpp"
+
+namespace pm2d {
+
+/// One row of curve.csv plus the energy tally (CASES.md §4, MODEL.md §3.3).
+struct Monitor {
+  std::uint64_t step = 0;
+  double disp_mm = 0, stress_MPa = 0, platen_rot = 0;
+  std::uint64_t cracks_tensile = 0, cracks_shear = 0, cracked_in_compression = 0;
+  double kinetic = 0, unbalanced_ratio = 0, strain = 0;
+  double work_ext = 0, damping = 0, dissipated = 0, energy_error = 0;
+  double bottom_stress_MPa = 0;  ///< reaction of the bottom platen (equilibrium check)
+  double rate = 0;               ///< current platen rate, m/step
+};
+
+enum class StopReason { None, MaxSteps, MaxDisp, PostPeak };
+
+class Solver {
+ public:
+  explicit Solver(World& w);
+
+  /// Masses (density scaling or real), wall inertia, Δt. Throws InputError for a user Δt
+  /// above the critical value. Call again whenever contacts are added.
+  void setup();
+
+  /// Advance one step.
+  void step();
+  /// The serial reference path for one step (tests): same phases, reference force loop.
+  void step_reference();
+
+  Monitor measure() const;
+  StopReason check_stop() const;
+
+  /// Stability guard (MODEL.md §5); throws InstabilityError naming the step and entity.
+  void guard() const;
+
+  double critical_dt() const { return dt_crit_; }
+  const LawTable& laws() const { return lt_; }
+  World& world() { return w_; }
+  const World& world() const { return w_; }
+
+  // Loading-control state (checkpointed).
+  double rate = 0;          ///< current platen speed, m/step
+  double peak_stress = 0;   ///< Pa
+  double disp_at_peak = 0;  ///< m
+  double work_ext = 0;      ///< J, work of the imposed platen motion
+  V2 prev_top_force;        ///< for the trapezoidal work increment
+  bool energy = true;       ///< tally dissipation per contact (template flag of the kernels)
+
+  double stress() const;    ///< σ_v, Pa, compression positive (MODEL.md §3.2)
+  double disp() const;      ///< δ_v, m, shortening positive
+
+ private:
+  void integrate_omp();
+  void walls_single();
+  World& w_;
+  LawTable lt_;
+  std::vector<WallKin> wk_;
+  double dt_crit_ = 0;
+};
+
+}  // namespace pm2d
