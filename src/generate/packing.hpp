@@ -21,6 +21,9 @@ struct PackingParams {
   double r_min = 0, r_max = 0;  ///< radii uniform in [r_min, r_max]
   std::uint64_t seed = 1;
   double overlap_tolerance = 0.02;  ///< max overlap allowed, relative to the smaller radius
+  /// Σ πR² / area aimed at; reached unless the random packing jams first (then discs are
+  /// removed and the fraction achieved is lower; see PackingStats).
+  double target_fraction = 0.85;
 };
 
 struct Discs {
@@ -31,7 +34,11 @@ struct Discs {
 struct PackingStats {
   double packing_fraction = 0;  ///< Σ πR² (clipped to the region) / region area
   double max_overlap_rel = 0;   ///< max over pairs of overlap / min(R_a, R_b)
+  double max_wall_overlap_rel = 0;  ///< max over discs of wall overlap / R
   double seconds = 0;
+  long iterations = 0;            ///< relaxation iterations
+  std::size_t removed_jammed = 0;   ///< discs removed because the packing jammed
+  std::size_t removed_invalid = 0;  ///< discs removed by the final exact check
 };
 
 /// Deterministic from params.seed (same seed → bitwise identical discs, any thread count).
