@@ -86,10 +86,14 @@ void Solver::setup() {
 }
 
 double Solver::stress() const {
+  if (w_.walls.size() <= kTopPlaten) return 0.0;
   const SpecimenSection& s = w_.cs.specimen;
   return w_.walls[kTopPlaten].F.y / (s.width * s.thickness);
 }
-double Solver::disp() const { return w_.walls[kTopPlaten].X0.y - w_.walls[kTopPlaten].X.y; }
+double Solver::disp() const {
+  if (w_.walls.size() <= kTopPlaten) return 0.0;
+  return w_.walls[kTopPlaten].X0.y - w_.walls[kTopPlaten].X.y;
+}
 
 void Solver::integrate_omp() {
   ParticleStore& P = w_.P;
@@ -110,6 +114,7 @@ void Solver::integrate_omp() {
 // the incremental contact law), loading, integration. Serial and tiny.
 void Solver::walls_single() {
   wall_reactions(w_);
+  if (w_.walls.size() <= kTopPlaten) return;
   Wall& top = w_.walls[kTopPlaten];
   const V2 F = top.F;
   // Work of the imposed translation on the assembly: the force on the assembly is −F.
@@ -157,8 +162,10 @@ Monitor Solver::measure() const {
   m.disp_mm = disp() * 1e3;
   m.stress_MPa = stress() * 1e-6;
   const SpecimenSection& sp = w_.cs.specimen;
-  m.bottom_stress_MPa = -w_.walls[kBottomPlaten].F.y / (sp.width * sp.thickness) * 1e-6;
-  m.platen_rot = w_.walls[kTopPlaten].phi;
+  if (w_.walls.size() > kTopPlaten) {
+    m.bottom_stress_MPa = -w_.walls[kBottomPlaten].F.y / (sp.width * sp.thickness) * 1e-6;
+    m.platen_rot = w_.walls[kTopPlaten].phi;
+  }
   m.rate = rate;
   double fres = 0, fcon = 0;
   for (std::size_t i = 0; i < P.size(); ++i) {
@@ -193,7 +200,7 @@ StopReason Solver::check_stop() const {
   const Case& cs = w_.cs;
   if (cs.run.max_steps > 0 && w_.step >= cs.run.max_steps) return StopReason::MaxSteps;
   const double maxd = cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
-  if (disp() >= maxd) return StopReason::MaxDisp;
+  if (w_.walls.size() > kTopPlaten && disp() >= maxd) return StopReason::MaxDisp;
   if (cs.loading.stop_fraction > 0 && peak_stress > 0 && disp() > disp_at_peak &&
       stress() < cs.loading.stop_fraction * peak_stress)
     return StopReason::PostPeak;

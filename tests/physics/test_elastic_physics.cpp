@@ -1,0 +1,155 @@
+// Physics invariants of the elastic model (STYLE.md lesson 10): the two-disc oscillation
+// period, energy conservation without damping, rigid-body motion without force, and the
+// closed-form moduli of a Laguerre assembly with balanced platen reactions (MODEL.md §1–2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "driver/measure.hpp"
+#include "support.hpp"
+
+using namespace pm2d;
+using namespace pm2d::testing;
+
+namespace {
+Case elastic_real_mass() {
+  Case cs;
+  cs.materials.law = LawKind::Elastic;
+  cs.solver.mass = MassMode::Real;
+  cs.solver.damping = 0.0;
+  cs.specimen.thickness = 0.04;
+  return cs;
+}
+double total_mechanical_energy(const Solver& s) {
+  const Monitor m = s.measure();
+  return m.kinetic + m.strain;
+}
+}  // namespace
+
+TEST(TwoDiscs, OscillateWithTheAnalyticPeriod) {
+  Case cs = elastic_real_mass();
+  const double r1 = 1.0e-3, r2 = 0.8e-3, L = 1.2e-3;
+  {  // find the critical step, then run at 1/40 of it so that the leap-frog period error
+     // (relative ≈ (ωΔt)²/24) is far below the 0.2 % tolerance.
+    World w0 = two_discs(cs, r1, r2, L);
+    Solver s0(w0);
+    cs.solver.dt = s0.critical_dt() / 40;
+  }
+  World w = two_discs(cs, r1, r2, L);
+  Solver s(w);
+  const double m1 = w.P.m[0], m2 = w.P.m[1];
+  const double kn = cs.materials.mm.E_bar * L * cs.specimen.thickness / (r1 + r2);
+  const double T = 2 * M_PI * std::sqrt(m1 * m2 / (m1 + m2) / kn);
+  w.P.vx[1] = 1e-6;  // a small push apart: the contact carries tension and compression alike
+  // Time the zero crossings of the relative velocity (every half period).
+  std::vector<double> crossings;
+  double prev = w.P.vx[1] - w.P.vx[0];
+  for (int i = 0; i < 400; ++i) {
+    s.step();
+    const double rel = w.P.vx[1] - w.P.vx[0];
+    if ((prev > 0) != (rel > 0)) {  // interpolate the crossing inside the step
+      const double f = prev / (prev - rel);
+      crossings.push_back((static_cast<double>(w.step) - 1 + f) * w.dt);
+    }
+    prev = rel;
+  }
+  ASSERT_GE(crossings.size(), 6u);
+  const double measured = 2 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  EXPECT_NEAR(measured / T, 1.0, 2e-3) << "period " << measured << " s vs analytic " << T << " s";
+  EXPECT_EQ(w.P.vy[0], 0.0);  // purely normal motion: no shear, no rotation
+  EXPECT_EQ(w.P.w[1], 0.0);
+}
+
+TEST(Assembly, UndampedEnergyIsConserved) {
+  Case cs = load_case(case_path("quick/tiny.toml"));
+  cs.materials.law = LawKind::Elastic;
+  cs.solver.mass = MassMode::Real;
+  cs.solver.damping = 0.0;
+  cs.solver.safety = 0.1;  // leap-frog energy fluctuation ∝ (ωΔt)²: small at s = 0.1
+  World w = assemble(cs);
+  w.WC = WallContactStore{};  // free assembly: no platens
+  w.walls.clear();
+  colour_contacts(w);
+  Solver s(w);
+  std::mt19937_64 rng(3);
+  for (std::size_t i = 0; i < w.P.size(); ++i) {
+    w.P.vx[i] = 1e-4 * (static_cast<double>(rng() % 2001) / 1000.0 - 1.0);
+    w.P.vy[i] = 1e-4 * (static_cast<double>(rng() % 2001) / 1000.0 - 1.0);
+    w.P.w[i] = 0.1 * (static_cast<double>(rng() % 2001) / 1000.0 - 1.0);
+  }
+  for (int i = 0; i < 5; ++i) s.step();  // let the half-step velocities settle
+  const double e0 = total_mechanical_energy(s);
+  double worst = 0;
+  for (int i = 0; i < 3000; ++i) {
+    s.step();
+    if (i % 50 == 0) worst = std::max(worst, std::fabs(total_mechanical_energy(s) - e0) / e0);
+  }
+  EXPECT_GT(s.measure().strain, 0.05 * e0) << "the assembly must actually exchange energy";
+  // Tolerance: leap-frog with half-step kinetic energy fluctuates by O((ωΔt)²) ≈ 1 % at
+  // s = 0.1 (Δt = 0.2 √(m/k)); there is no secular drift for the elastic law.
+  EXPECT_LT(worst, 0.02);
+}
+
+TEST(Assembly, RigidBodyMotionCreatesNoContactForce) {
+  Case cs = load_case(case_path("quick/tiny.toml"));
+  World w = assemble(cs);
+  w.WC = WallContactStore{};
+  w.walls.clear();
+  colour_contacts(w);
+  Solver s(w);
+  const V2 c{0.5 * cs.specimen.width, 0.5 * cs.specimen.height};
+  const V2 V{3e-6, -2e-6};
+  const double omega = 2e-4;  // rad/step
+  for (std::size_t i = 0; i < w.P.size(); ++i) {
+    const V2 v = V + cross(omega, V2{w.P.x[i], w.P.y[i]} - c);
+    w.P.vx[i] = v.x; w.P.vy[i] = v.y; w.P.w[i] = omega;
+  }
+  double fmax = 0;
+  for (int i = 0; i < 100; ++i) {
+    s.step();
+    for (std::size_t k = 0; k < w.C.size(); ++k) fmax = std::max({fmax, std::fabs(w.C.Fn[k]), std::fabs(w.C.Fs[k])});
+  }
+  // The same velocities applied as a pure deformation produce forces of order k_n · |v| Δt.
+  const double kn = cs.materials.mm.E_bar * w.C.A[0] / w.C.d0[0];
+  EXPECT_LT(fmax, 1e-9 * kn * 1e-6) << "largest force " << fmax << " N";
+  // Control: a stretch (not rigid) does produce forces.
+  for (std::size_t i = 0; i < w.P.size(); ++i) { w.P.vx[i] = 1e-4 * (w.P.x[i] - c.x); w.P.vy[i] = 0; w.P.w[i] = 0; }
+  s.step();
+  double fstretch = 0;
+  for (std::size_t k = 0; k < w.C.size(); ++k) fstretch = std::max(fstretch, std::fabs(w.C.Fn[k]));
+  EXPECT_GT(fstretch, 1e3 * fmax + 1e-12);
+}
+
+TEST(Assembly, ElasticModuliMatchTheClosedFormsAndPlatensBalance) {
+  Case cs = load_case(case_path("quick/elastic.toml"));
+  // Frictionless platens, so that the lateral expansion is free (uniaxial stress).
+  cs.materials.platen_law = PlatenLaw::Frictional;
+  cs.materials.platen.mu = 0.0;
+  World w = assemble(cs);
+  Solver s(w);
+  CurveRecorder rec(w);
+  while (s.check_stop() == StopReason::None) {
+    s.step();
+    if (w.step % 100 == 0) rec.record(s);
+  }
+  const Monitor last = rec.record(s).m;
+  // Fit over the whole loading branch (elastic: no peak), skipping the start-up transient.
+  const Elastic el = fit_elastic(rec.points(), cs.specimen.height, 0.2, 1.0);
+  const ContactMaterial& m = cs.materials.mm;
+  const double E_cf = 2 * m.E_bar * (1 + m.alpha) / (3 + m.alpha);
+  const double nu_cf = (1 - m.alpha) / (3 + m.alpha);
+  RecordProperty("E_ratio", std::to_string(el.E / E_cf));
+  RecordProperty("nu", std::to_string(el.nu));
+  std::printf("E = %.5g GPa (closed form %.5g, ratio %.4f), nu = %.4f (closed form %.4f), %d points\n",
+              el.E * 1e-9, E_cf * 1e-9, el.E / E_cf, el.nu, nu_cf, el.points);
+  ASSERT_GE(el.points, 5);
+  // Tolerance: the closed forms assume a uniform strain of every contact (an upper bound of
+  // the stiffness); a random assembly relaxes locally, which lowers E by a few per cent and
+  // moves ν; ±10 % on E and ±0.04 on ν bound what the uniform-strain estimate can claim for
+  // a few hundred particles.
+  EXPECT_NEAR(el.E / E_cf, 1.0, 0.10);
+  EXPECT_NEAR(el.nu, nu_cf, 0.04);
+  // Quasi-static equilibrium: bottom and top reactions agree.
+  EXPECT_NEAR(last.bottom_stress_MPa / last.stress_MPa, 1.0, 0.01);
+}

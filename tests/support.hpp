@@ -1,0 +1,43 @@
+// Helpers shared by the system and physics tests: hand-built scenes and small runs.
+#pragma once
+#include <cmath>
+#include <string>
+
+#include "io/case_file.hpp"
+#include "scene/assemble.hpp"
+#include "solver/solver.hpp"
+
+namespace pm2d::testing {
+
+inline std::string case_path(const std::string& rel) { return std::string(PM2D_CASES_DIR) + "/" + rel; }
+
+/// Two discs of radius r1, r2 touching along x, one m–m contact of width L, no platens.
+inline World two_discs(const Case& cs, double r1, double r2, double L, double gap = 0.0) {
+  World w;
+  w.cs = cs;
+  w.P.add(0.0, 0.0, r1, Material::Mortar, kNone);
+  w.P.add(r1 + r2 + gap, 0.0, r2, Material::Mortar, kNone);
+  resize_store(w.C, 1);
+  const double d = r1 + r2 + gap;
+  w.C.a[0] = 0; w.C.b[0] = 1;
+  w.C.L[0] = L;
+  w.C.A[0] = L * cs.specimen.thickness;
+  w.C.d0[0] = d;
+  w.C.fa[0] = (d * d + r1 * r1 - r2 * r2) / (2 * d) / d;
+  w.C.type[0] = ContactType::MM;
+  colour_contacts(w);
+  return w;
+}
+
+/// Sets an OpenMP thread count for the scope.
+struct Threads {
+  int old;
+  explicit Threads(int n);
+  ~Threads();
+};
+
+}  // namespace pm2d::testing
+
+#include <omp.h>
+inline pm2d::testing::Threads::Threads(int n) : old(omp_get_max_threads()) { omp_set_num_threads(n); }
+inline pm2d::testing::Threads::~Threads() { omp_set_num_threads(old); }
