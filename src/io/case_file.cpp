@@ -1,0 +1,716 @@
+// Case file parsing, schema-driven: kKeys below is the only list of keys. Each entry is one
+// PM2D_KEY / PM2D_ENUM line whose first argument is both the dotted TOML key and the path
+// of the field inside pm2d::Case (the macro stringifies it and builds the accessor), so the
+// two cannot drift apart.
+//
+// Decisions:
+// - Doubles accept TOML integers (`width = 1`); integer keys accept integral floats
+//   (`max_steps = 1e6`) — both exact for the values that occur in cases.
+// - Entries of a table are processed in file order (toml11 keeps tables in hash order), so
+//   the first error reported is the first in the file.
+// - `base = "other.toml"` (top level only) is loaded first, recursively, relative to the
+//   file that names it; cycles and chains deeper than 16 are errors.
+// - `[meta]` is informational (written into case.resolved.toml) and ignored on load.
+// - Cross-key checks (min <= max pairs) run after all files and overrides are applied and
+//   name where the offending value was set.
+#include "io/case_file.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <toml.hpp>
+#include <type_traits>
+
+#ifndef PM2D_VERSION
+#define PM2D_VERSION "unknown"
+#endif
+
+namespace pm2d {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Range {
+  double lo, hi;
+  bool lo_open, hi_open;
+};
+// Infinite bounds are open: inf and nan are never valid values.
+constexpr Range kAny{-kInf, kInf, true, true};
+constexpr Range kNonNeg{0, kInf, false, true};
+constexpr Range kPositive{0, kInf, true, true};
+constexpr Range kFraction{0, 1, false, true};     // [0, 1)
+constexpr Range kOpenUnit{0, 1, true, true};      // (0, 1)
+constexpr Range kSafety{0, 1, true, false};       // (0, 1]
+constexpr Range kCount{1, kInf, false, true};     // >= 1
+constexpr Range between(double lo, double hi) { return {lo, hi, false, false}; }
+
+using Names = std::vector<std::string_view>;
+
+/// One key: what KeyInfo says plus the typed accessor into Case (exactly one is set).
+struct Desc {
+  KeyInfo info;
+  double* (*d)(Case&) = nullptr;
+  int* (*i)(Case&) = nullptr;
+  std::uint64_t* (*u)(Case&) = nullptr;
+  bool* (*b)(Case&) = nullptr;
+  std::string* (*s)(Case&) = nullptr;
+  std::vector<double>* (*dl)(Case&) = nullptr;
+  int (*eget)(const Case&) = nullptr;
+  void (*eset)(Case&, int) = nullptr;
+};
+
+template <class F>
+Desc make_key(std::string_view key, F f, Range r, std::string_view doc, Names names = {}) {
+  using T = std::remove_pointer_t<decltype(f(std::declval<Case&>()))>;
+  Desc d;
+  d.info = KeyInfo{key, KeyType::Double, r.lo, r.hi, r.lo_open, r.hi_open, std::move(names), doc};
+  if constexpr (std::is_same_v<T, double>) {
+    d.d = +f;
+  } else if constexpr (std::is_same_v<T, int>) {
+    d.info.type = KeyType::Int;
+    d.i = +f;
+  } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+    d.info.type = KeyType::UInt64;
+    d.u = +f;
+  } else if constexpr (std::is_same_v<T, bool>) {
+    d.info.type = KeyType::Bool;
+    d.b = +f;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    d.info.type = KeyType::String;
+    d.s = +f;
+  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+    d.info.type = KeyType::DoubleList;
+    d.dl = +f;
+  } else {
+    static_assert(std::is_enum_v<T>, "unsupported case field type");
+    d.info.type = KeyType::Enum;
+    d.eget = +[](const Case& c) { return static_cast<int>(*F{}(const_cast<Case&>(c))); };
+    d.eset = +[](Case& c, int v) { *F{}(c) = static_cast<T>(v); };
+  }
+  return d;
+}
+
+#define PM2D_KEY(path, range, doc) make_key(#path, [](Case& c) { return &c.path; }, range, doc)
+#define PM2D_ENUM(path, doc, ...) \
+  make_key(#path, [](Case& c) { return &c.path; }, kAny, doc, Names{__VA_ARGS__})
+// The eight fields of a ContactMaterial (MODEL.md §2.3–2.5).
+#define PM2D_MATERIAL(m, what)                                                      \
+  PM2D_KEY(materials.m.E_bar, kPositive, "Pa, contact modulus Ē, " what),           \
+      PM2D_KEY(materials.m.alpha, kNonNeg, "k_s / k_n, " what),                     \
+      PM2D_KEY(materials.m.sigma_t, kNonNeg, "Pa, tensile strength, " what),        \
+      PM2D_KEY(materials.m.tau_c, kNonNeg, "Pa, cohesion, " what),                  \
+      PM2D_KEY(materials.m.mu, kNonNeg, "friction coefficient, " what),             \
+      PM2D_KEY(materials.m.G_n, kNonNeg, "J/m², mode-I fracture energy, " what),    \
+      PM2D_KEY(materials.m.G_s, kNonNeg, "J/m², mode-II fracture energy, " what),   \
+      PM2D_KEY(materials.m.sigma_c, kAny, "Pa, compressive cap; <= 0: none, " what)
+
+// Grouped by table; within a table, plain keys before sub-tables (resolved_toml relies on it).
+const std::vector<Desc>& keys() {
+  static const std::vector<Desc> k = {
+      PM2D_KEY(run.seed, kNonNeg, "seed of packing and stone generation"),
+      PM2D_KEY(run.max_steps, kNonNeg, "stop after this many steps (status completed); 0: no limit"),
+      PM2D_KEY(run.threads, between(0, 4096), "OpenMP threads; 0: OpenMP default"),
+      PM2D_KEY(run.name, kAny, "free label; empty: the case file stem"),
+
+      PM2D_ENUM(specimen.kind, "specimen type", "rectangle", "wall"),
+      PM2D_KEY(specimen.width, kPositive, "m, domain width W"),
+      PM2D_KEY(specimen.height, kPositive, "m, domain height H"),
+      PM2D_KEY(specimen.thickness, kPositive, "m, out-of-plane thickness t"),
+      PM2D_ENUM(specimen.material, "rectangle: material of all particles", "stone", "mortar"),
+      PM2D_KEY(specimen.radius_min, kPositive, "m, rectangle particle radius, lower bound"),
+      PM2D_KEY(specimen.radius_max, kPositive, "m, rectangle particle radius, upper bound"),
+      PM2D_KEY(specimen.stone_radius_min, kPositive, "m, wall stone particle radius, lower bound"),
+      PM2D_KEY(specimen.stone_radius_max, kPositive, "m, wall stone particle radius, upper bound"),
+      PM2D_KEY(specimen.mortar_radius_min, kPositive, "m, wall mortar particle radius, lower bound"),
+      PM2D_KEY(specimen.mortar_radius_max, kPositive, "m, wall mortar particle radius, upper bound"),
+      PM2D_KEY(specimen.stones_file, kAny, "polygon file of the stones; empty: generate"),
+      PM2D_KEY(specimen.stone_area_fraction, kOpenUnit, "target stone area fraction (generated)"),
+      PM2D_KEY(specimen.stone_size_mean, kPositive, "m, mean stone size (generated)"),
+      PM2D_KEY(specimen.stone_size_spread, kFraction, "relative spread of stone size"),
+      PM2D_KEY(specimen.through_stone_heights_rel, kOpenUnit,
+               "heights of through-stones, relative to H"),
+
+      PM2D_ENUM(materials.law, "contact law", "elastic", "softening"),
+      PM2D_ENUM(materials.platen_law, "platen contacts", "cohesive", "frictional"),
+      PM2D_KEY(materials.density_stone, kPositive, "kg/m³ (real-mass mode)"),
+      PM2D_KEY(materials.density_mortar, kPositive, "kg/m³ (real-mass mode)"),
+      PM2D_KEY(materials.new_contacts, kAny, "unbonded contacts from disc overlap (MODEL.md §2.1)"),
+      PM2D_MATERIAL(ss, "s-s contacts"),
+      PM2D_MATERIAL(mm, "m-m and m-s contacts"),
+      PM2D_MATERIAL(platen, "platen contacts (bedding mortar)"),
+
+      PM2D_ENUM(solver.mass, "mass mode", "density-scaling", "real"),
+      PM2D_KEY(solver.damping, kFraction, "local non-viscous damping α_d"),
+      PM2D_KEY(solver.safety, kSafety, "timestep / density-scaling safety factor s"),
+      PM2D_KEY(solver.dt, kNonNeg, "s, real-mass timestep; 0: automatic; ignored under density scaling"),
+      PM2D_KEY(solver.gravity, kAny, "self-weight on"),
+      PM2D_KEY(solver.top_rotation_free, kAny, "top platen free to rotate about its centre"),
+      PM2D_KEY(solver.guard_every_steps, between(1, 100), "stability guard interval, steps (MODEL.md §5)"),
+
+      PM2D_ENUM(loading.mode, "platen velocity control", "constant", "adaptive"),
+      PM2D_KEY(loading.rate, kPositive, "m/step (density scaling) or m/s (real masses)"),
+      PM2D_KEY(loading.max_disp, kNonNeg, "m, displacement limit; 0: 2 % of the height"),
+      PM2D_KEY(loading.stop_fraction, kFraction, "stop post-peak when σ_v < fraction × peak; 0: off"),
+      PM2D_KEY(loading.adaptive_target, kPositive, "adaptive: unbalanced-force ratio target"),
+      PM2D_KEY(loading.rate_min, kPositive, "adaptive: lowest rate"),
+      PM2D_KEY(loading.rate_max, kPositive, "adaptive: highest rate"),
+
+      PM2D_KEY(output.every_steps, kCount, "curve rows every this many steps"),
+      PM2D_KEY(output.vtk_every_steps, kNonNeg, "VTK frames every this many steps; 0: first and last"),
+      PM2D_KEY(output.vtk, kAny, "write VTK output"),
+
+      PM2D_KEY(checkpoint.every_steps, kNonNeg, "checkpoint every this many steps; 0: off"),
+      PM2D_KEY(checkpoint.every_minutes, kNonNeg, "checkpoint every this many wall minutes; 0: off"),
+      PM2D_KEY(checkpoint.keep, between(1, 1000), "checkpoints kept"),
+  };
+  return k;
+}
+
+#undef PM2D_MATERIAL
+#undef PM2D_ENUM
+#undef PM2D_KEY
+
+/// Pairs that must satisfy first <= second.
+constexpr std::pair<std::string_view, std::string_view> kOrdered[] = {
+    {"specimen.radius_min", "specimen.radius_max"},
+    {"specimen.stone_radius_min", "specimen.stone_radius_max"},
+    {"specimen.mortar_radius_min", "specimen.mortar_radius_max"},
+    {"loading.rate_min", "loading.rate_max"},
+};
+
+const Desc* find_key(std::string_view key) {
+  for (const Desc& d : keys())
+    if (d.info.key == key) return &d;
+  return nullptr;
+}
+
+/// True if KEY names a table of the schema ("materials", "materials.ss").
+bool is_table(std::string_view key) {
+  for (const Desc& d : keys()) {
+    std::string_view k = d.info.key;
+    if (k.size() > key.size() && k.substr(0, key.size()) == key && k[key.size()] == '.') return true;
+  }
+  return false;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string_view leaf_of(std::string_view key) {
+  const auto p = key.rfind('.');
+  return p == std::string_view::npos ? key : key.substr(p + 1);
+}
+
+/// " (did you mean 'x'?)" for the nearest known key, or "" when nothing is close.
+std::string suggestion(std::string_view key) {
+  std::string_view best;
+  std::size_t best_score = std::numeric_limits<std::size_t>::max();
+  auto consider = [&](std::string_view cand) {
+    std::size_t s = edit_distance(key, cand);
+    if (leaf_of(cand) == leaf_of(key) && cand != key) s = std::min<std::size_t>(s, 1);
+    if (s < best_score) best_score = s, best = cand;
+  };
+  for (const Desc& d : keys()) {
+    consider(d.info.key);
+    for (auto p = d.info.key.find('.'); p != std::string_view::npos; p = d.info.key.find('.', p + 1))
+      consider(d.info.key.substr(0, p));
+  }
+  if (best.empty() || best_score > std::max<std::size_t>(3, key.size() / 3)) return "";
+  return fmt::format(" (did you mean '{}'?)", best);
+}
+
+// ---------------------------------------------------------------------------------------
+// Formatting
+
+std::string format_double(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::string s = fmt::format("{}", v);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quote(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) out += fmt::format("\\u{:04X}", c);
+        else out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+std::string format_value(const Desc& d, const Case& cc) {
+  Case& c = const_cast<Case&>(cc);  // accessors are non-const; nothing is written here
+  switch (d.info.type) {
+    case KeyType::Double: return format_double(*d.d(c));
+    case KeyType::Int: return fmt::format("{}", *d.i(c));
+    case KeyType::UInt64: return fmt::format("{}", *d.u(c));
+    case KeyType::Bool: return *d.b(c) ? "true" : "false";
+    case KeyType::String: return quote(*d.s(c));
+    case KeyType::Enum: {
+      const int v = d.eget(cc);
+      if (v < 0 || static_cast<std::size_t>(v) >= d.info.names.size()) return fmt::format("{}", v);
+      return quote(d.info.names[static_cast<std::size_t>(v)]);
+    }
+    case KeyType::DoubleList: {
+      std::string s = "[";
+      for (const double x : *d.dl(c)) s += (s.size() > 1 ? ", " : "") + format_double(x);
+      return s + "]";
+    }
+  }
+  return "";
+}
+
+std::string format_range(const KeyInfo& k) {
+  auto num = [](double v) { return std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : fmt::format("{}", v); };
+  return fmt::format("{}{}, {}{}", k.lo_open ? '(' : '[', num(k.lo), num(k.hi), k.hi_open ? ')' : ']');
+}
+
+const char* type_name(KeyType t) {
+  switch (t) {
+    case KeyType::Double: return "float";
+    case KeyType::Int: return "integer";
+    case KeyType::UInt64: return "integer";
+    case KeyType::Bool: return "bool";
+    case KeyType::String: return "string";
+    case KeyType::Enum: return "enum";
+    case KeyType::DoubleList: return "list of floats";
+  }
+  return "?";
+}
+
+std::string describe_toml(const toml::value& v) {
+  std::ostringstream os;
+  os << v.type();
+  if (!v.is_table() && !v.is_array()) {
+    std::string s = toml::format(v);
+    if (s.size() > 40) s = s.substr(0, 37) + "...";
+    os << ' ' << s;
+  }
+  return os.str();
+}
+
+// ---------------------------------------------------------------------------------------
+// Loading
+
+/// Where a value came from: a file line, or a --set override.
+struct Where {
+  std::string file;
+  unsigned line = 0;
+  std::string override_text;  ///< non-empty for --set
+  std::string str() const {
+    return override_text.empty() ? fmt::format("{} line {}", file, line)
+                                 : fmt::format("--set '{}'", override_text);
+  }
+};
+
+[[noreturn]] void fail(const Where& w, std::string_view key, const std::string& detail) {
+  if (!w.override_text.empty())
+    throw InputError(fmt::format("--set '{}': key '{}': {}", w.override_text, key, detail));
+  throw InputError(fmt::format("key '{}' in {} line {}: {}", key, w.file, w.line, detail));
+}
+
+[[noreturn]] void fail_unknown(const Where& w, std::string_view key) {
+  if (!w.override_text.empty())
+    throw InputError(fmt::format("--set '{}': unknown key '{}'{}", w.override_text, key, suggestion(key)));
+  throw InputError(fmt::format("unknown key '{}' in {} line {}{}", key, w.file, w.line, suggestion(key)));
+}
+
+[[noreturn]] void wrong_type(const Where& w, std::string_view key, const std::string& expected,
+                             const toml::value& v) {
+  fail(w, key, fmt::format("expected {}, got {}", expected, describe_toml(v)));
+}
+
+bool in_range(const KeyInfo& k, double v) {
+  if (std::isnan(v)) return false;
+  if (k.lo_open ? !(v > k.lo) : !(v >= k.lo)) return false;
+  if (k.hi_open ? !(v < k.hi) : !(v <= k.hi)) return false;
+  return true;
+}
+
+void check_range(const Where& w, const KeyInfo& k, double v, const std::string& shown) {
+  if (!in_range(k, v)) fail(w, k.key, fmt::format("value {} is out of range {}", shown, format_range(k)));
+}
+
+/// A number from a TOML integer or float.
+bool as_number(const toml::value& v, double& out) {
+  if (v.is_floating()) return out = v.as_floating(), true;
+  if (v.is_integer()) return out = static_cast<double>(v.as_integer()), true;
+  return false;
+}
+
+/// An integer from a TOML integer or an integral float (|x| < 2^53).
+bool as_int(const toml::value& v, std::int64_t& out) {
+  if (v.is_integer()) return out = v.as_integer(), true;
+  if (v.is_floating()) {
+    const double x = v.as_floating();
+    if (std::isfinite(x) && std::trunc(x) == x && std::fabs(x) < 9007199254740992.0)
+      return out = static_cast<std::int64_t>(x), true;
+  }
+  return false;
+}
+
+void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
+  const KeyInfo& k = d.info;
+  auto wrong = [&](const std::string& expected) { wrong_type(w, k.key, expected, v); };
+  switch (k.type) {
+    case KeyType::Double: {
+      double x = 0;
+      if (!as_number(v, x)) wrong("a number");
+      check_range(w, k, x, format_double(x));
+      *d.d(c) = x;
+      return;
+    }
+    case KeyType::Int:
+    case KeyType::UInt64: {
+      std::int64_t x = 0;
+      if (!as_int(v, x)) wrong("an integer");
+      const double lo = k.type == KeyType::UInt64 ? std::max(k.lo, 0.0) : k.lo;
+      KeyInfo kr = k;
+      kr.lo = lo;
+      if (k.type == KeyType::Int)
+        kr.lo = std::max(kr.lo, double(std::numeric_limits<int>::min())),
+        kr.hi = std::min(kr.hi, double(std::numeric_limits<int>::max()));
+      check_range(w, kr, static_cast<double>(x), fmt::format("{}", x));
+      if (k.type == KeyType::Int) *d.i(c) = static_cast<int>(x);
+      else *d.u(c) = static_cast<std::uint64_t>(x);
+      return;
+    }
+    case KeyType::Bool:
+      if (!v.is_boolean()) wrong("true or false");
+      *d.b(c) = v.as_boolean();
+      return;
+    case KeyType::String:
+      if (!v.is_string()) wrong("a string");
+      *d.s(c) = v.as_string().str;
+      return;
+    case KeyType::Enum: {
+      std::string names;
+      for (auto n : k.names) names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", n);
+      if (!v.is_string()) wrong(fmt::format("one of {}", names));
+      const std::string& s = v.as_string().str;
+      for (std::size_t i = 0; i < k.names.size(); ++i)
+        if (k.names[i] == s) return d.eset(c, static_cast<int>(i));
+      fail(w, k.key, fmt::format("expected one of {}, got \"{}\"", names, s));
+    }
+    case KeyType::DoubleList: {
+      if (!v.is_array()) wrong("an array of numbers");
+      std::vector<double> out;
+      for (const toml::value& e : v.as_array()) {
+        double x = 0;
+        if (!as_number(e, x))
+          fail(w, k.key, fmt::format("expected an array of numbers, got an element {}", describe_toml(e)));
+        check_range(w, k, x, format_double(x));
+        out.push_back(x);
+      }
+      *d.dl(c) = std::move(out);
+      return;
+    }
+  }
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Best guess of the dotted key on LINE of a TOML text, for syntax-error messages.
+std::string key_on_line(const std::string& text, unsigned line) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  if (line == 0 || line > lines.size()) return "";
+  static const std::regex kv(R"(^\s*([A-Za-z0-9_.\-]+)\s*=)");
+  static const std::regex header(R"(^\s*\[\s*([A-Za-z0-9_.\-]+)\s*\])");
+  std::smatch m;
+  std::string key;
+  if (std::regex_search(lines[line - 1], m, kv)) key = m[1];
+  else if (std::regex_search(lines[line - 1], m, header)) return m[1];
+  else return "";
+  for (std::size_t i = line - 1; i-- > 0;)
+    if (std::regex_search(lines[i], m, header)) return std::string(m[1]) + "." + key;
+  return key;
+}
+
+class Loader {
+ public:
+  explicit Loader(Case& c) : c_(c) {}
+
+  void load_file(const std::string& path, int depth) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const std::string canon = fs::weakly_canonical(path, ec).string();
+    chain_.push_back(canon);
+
+    std::ifstream probe(path);
+    if (!probe) throw InputError(fmt::format("cannot open case file '{}'", path));
+    toml::value root;
+    try {
+      root = toml::parse(path);
+    } catch (const toml::exception& e) {
+      const unsigned line = e.location().line();
+      const std::string key = key_on_line(read_text(path), line);
+      throw InputError(fmt::format("TOML syntax error in {} line {}{}:\n{}", path, line,
+                                   key.empty() ? "" : fmt::format(" (key '{}')", key), e.what()));
+    }
+    if (!root.is_table()) throw InputError(fmt::format("case file '{}' is not a TOML table", path));
+
+    if (root.contains("base")) {
+      const toml::value& b = root.at("base");
+      const Where w{path, b.location().line(), {}};
+      if (!b.is_string()) fail(w, "base", fmt::format("expected a string (a case file path), got {}", describe_toml(b)));
+      fs::path bp = b.as_string().str;
+      if (bp.is_relative()) bp = fs::path(path).parent_path() / bp;
+      if (!fs::exists(bp))
+        fail(w, "base", fmt::format("base case file '{}' does not exist", bp.string()));
+      const std::string bcanon = fs::weakly_canonical(bp, ec).string();
+      if (std::find(chain_.begin(), chain_.end(), bcanon) != chain_.end())
+        fail(w, "base", fmt::format("'{}' is already being loaded: the base chain is a cycle", bp.string()));
+      if (depth >= 16) fail(w, "base", "base chain deeper than 16 files");
+      load_file(bp.string(), depth + 1);
+    }
+    walk(root, "", path);
+    chain_.pop_back();
+  }
+
+  void apply_override(const std::string& text) {
+    const Where w{{}, 0, text};
+    const auto eq = text.find('=');
+    if (eq == std::string::npos)
+      throw InputError(fmt::format("--set '{}': expected key=value", text));
+    auto trim = [](std::string s) {
+      const auto a = s.find_first_not_of(" \t");
+      const auto b = s.find_last_not_of(" \t");
+      return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+    };
+    const std::string key = trim(text.substr(0, eq));
+    const std::string val = trim(text.substr(eq + 1));
+    if (key == "base") throw InputError(fmt::format("--set '{}': 'base' can only be given in a case file", text));
+    const Desc* d = find_key(key);
+    if (!d) {
+      if (is_table(key)) fail(w, key, "is a table; set one of its keys (e.g. " + key + ".<name>=...)");
+      fail_unknown(w, key);
+    }
+    toml::value v;
+    const bool textual = d->info.type == KeyType::String || d->info.type == KeyType::Enum;
+    if (textual && (val.empty() || (val[0] != '"' && val[0] != '\''))) {
+      v = toml::value(val);  // bare string
+    } else {
+      std::istringstream in("v = " + val + "\n");
+      try {
+        v = toml::parse(in, "--set").at("v");
+      } catch (const std::exception&) {
+        fail(w, key, fmt::format("cannot read '{}' as a TOML value", val));
+      }
+    }
+    assign(*d, v, w, c_);
+    origin_[key] = w;
+  }
+
+  /// Cross-key checks; run once everything is applied.
+  void validate() const {
+    for (const auto& [a, b] : kOrdered) {
+      const Desc* da = find_key(a);
+      const Desc* db = find_key(b);
+      const double va = *da->d(c_), vb = *db->d(c_);
+      if (va <= vb) continue;
+      // Blame whichever of the two was set last (overrides after files, later lines).
+      const Where* wa = origin(a);
+      const Where* wb = origin(b);
+      const bool blame_b = wb && (!wa || !wb->override_text.empty() || wa->override_text.empty());
+      const std::string_view key = blame_b ? b : a;
+      const std::string detail = fmt::format("{} = {} must not exceed {} = {}", a, format_double(va), b, format_double(vb));
+      const Where* w = blame_b ? wb : wa;
+      if (!w) throw InputError(fmt::format("key '{}': {}", key, detail));
+      fail(*w, key, detail);
+    }
+  }
+
+ private:
+  const Where* origin(std::string_view key) const {
+    const auto it = origin_.find(std::string(key));
+    return it == origin_.end() ? nullptr : &it->second;
+  }
+
+  void walk(const toml::value& table, const std::string& prefix, const std::string& file) {
+    // toml11 tables are hash maps: process entries in file order.
+    std::vector<std::pair<std::string, const toml::value*>> entries;
+    for (const auto& [k, v] : table.as_table()) entries.emplace_back(k, &v);
+    std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) {
+      const auto lx = x.second->location().line(), ly = y.second->location().line();
+      return lx != ly ? lx < ly : x.first < y.first;
+    });
+    for (const auto& [k, vp] : entries) {
+      const toml::value& v = *vp;
+      const std::string key = prefix + k;
+      const Where w{file, v.location().line(), {}};
+      if (prefix.empty() && (k == "base" || k == "meta")) continue;
+      if (const Desc* d = find_key(key)) {
+        if (v.is_table()) fail(w, key, fmt::format("expected {}, got a table", type_name(d->info.type)));
+        assign(*d, v, w, c_);
+        origin_[key] = w;
+      } else if (is_table(key)) {
+        if (!v.is_table()) fail(w, key, fmt::format("expected a table [{}], got {}", key, describe_toml(v)));
+        walk(v, key + ".", file);
+      } else {
+        report_unknown(v, key, w);
+      }
+    }
+  }
+
+  /// An unknown table is reported at its first leaf (so the suggestion can be a full key).
+  [[noreturn]] void report_unknown(const toml::value& v, const std::string& key, const Where& w) {
+    if (v.is_table() && !v.as_table().empty()) {
+      const std::pair<const std::string, toml::value>* first = nullptr;
+      for (const auto& e : v.as_table())
+        if (!first || e.second.location().line() < first->second.location().line()) first = &e;
+      report_unknown(first->second, key + "." + first->first,
+                     Where{w.file, first->second.location().line(), {}});
+    }
+    fail_unknown(w, key);
+  }
+
+  Case& c_;
+  std::vector<std::string> chain_;
+  std::map<std::string, Where> origin_;
+};
+
+}  // namespace
+
+const std::vector<KeyInfo>& case_schema() {
+  static const std::vector<KeyInfo> s = [] {
+    std::vector<KeyInfo> v;
+    for (const Desc& d : keys()) v.push_back(d.info);
+    return v;
+  }();
+  return s;
+}
+
+Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  Case c;
+  Loader l(c);
+  l.load_file(path, 0);
+  for (const std::string& o : overrides) l.apply_override(o);
+  l.validate();
+  c.source_file = path;
+  if (c.run.name.empty()) c.run.name = std::filesystem::path(path).stem().string();
+  return c;
+}
+
+void apply_overrides(Case& c, const std::vector<std::string>& overrides) {
+  Case tmp = c;  // leave C untouched on error
+  Loader l(tmp);
+  for (const std::string& o : overrides) l.apply_override(o);
+  l.validate();
+  c = std::move(tmp);
+}
+
+std::string resolved_toml(const Case& c) {
+  std::string out;
+  out += "# pm2d resolved case: every key with the value used by the run. Loading this file\n";
+  out += "# reproduces the run's parameters exactly; [meta] is informational and ignored on load.\n";
+  out += fmt::format("\n[meta]\nversion = {}\nseed = {}\nsource = {}\n", quote(PM2D_VERSION),
+                     c.run.seed, quote(c.source_file));
+  std::string_view table;
+  for (const Desc& d : keys()) {
+    const std::string_view k = d.info.key;
+    const std::string_view t = k.substr(0, k.rfind('.'));
+    if (t != table) {
+      out += fmt::format("\n[{}]\n", t);
+      table = t;
+    }
+    out += fmt::format("{} = {}  # {}\n", leaf_of(k), format_value(d, c), d.info.doc);
+  }
+  return out;
+}
+
+std::string describe_schema() {
+  const Case defaults;
+  std::string out = "| key | type | default | allowed | description |\n|---|---|---|---|---|\n";
+  for (const Desc& d : keys()) {
+    const KeyInfo& k = d.info;
+    std::string allowed;
+    switch (k.type) {
+      case KeyType::Enum:
+        for (auto n : k.names) allowed += fmt::format("{}`{}`", allowed.empty() ? "" : ", ", n);
+        break;
+      case KeyType::Bool: allowed = "`true`, `false`"; break;
+      case KeyType::String: allowed = "any"; break;
+      default:
+        allowed = (k.lo == -kInf && k.hi == kInf) ? "any" : format_range(k);
+        if (k.type == KeyType::UInt64 && k.lo <= 0 && k.hi == kInf) allowed = ">= 0";
+    }
+    out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", k.key, type_name(k.type),
+                       format_value(d, defaults), allowed, k.doc);
+  }
+  return out;
+}
+
+std::vector<std::string> diff_cases(const Case& a, const Case& b) {
+  auto same = [](double x, double y) {
+    return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y) ||
+           (std::isnan(x) && std::isnan(y));
+  };
+  Case& ma = const_cast<Case&>(a);  // accessors are non-const; nothing is written here
+  Case& mb = const_cast<Case&>(b);
+  std::vector<std::string> out;
+  for (const Desc& d : keys()) {
+    bool eq = true;
+    switch (d.info.type) {
+      case KeyType::Double: eq = same(*d.d(ma), *d.d(mb)); break;
+      case KeyType::Int: eq = *d.i(ma) == *d.i(mb); break;
+      case KeyType::UInt64: eq = *d.u(ma) == *d.u(mb); break;
+      case KeyType::Bool: eq = *d.b(ma) == *d.b(mb); break;
+      case KeyType::String: eq = *d.s(ma) == *d.s(mb); break;
+      case KeyType::Enum: eq = d.eget(a) == d.eget(b); break;
+      case KeyType::DoubleList: {
+        const auto& x = *d.dl(ma);
+        const auto& y = *d.dl(mb);
+        eq = x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin(), same);
+        break;
+      }
+    }
+    if (!eq) out.emplace_back(d.info.key);
+  }
+  return out;
+}
+
+std::string format_key(const Case& c, std::string_view key) {
+  const Desc* d = find_key(key);
+  if (!d) throw InputError(fmt::format("unknown key '{}'{}", key, suggestion(key)));
+  return format_value(*d, c);
+}
+
+}  // namespace pm2d
