@@ -187,7 +187,7 @@ inline double update(const Params& p, double A, double d, double dun, double dus
   } else if constexpr (V == Variant::Frictional) {
     // Compression only, no cohesion.
     Fn = std::min(Fn, 0.0);
-    const double Fs_max = -p.mu * Fn;
+    const double Fs_max = p.mu * std::max(0.0, -Fn);  // +0.0 when open (no −0.0 in the state)
     Fs = std::min(std::max(Fs, -Fs_max), Fs_max);
   } else {
     // 3. Damage from the maxima just updated (§2.4).

@@ -497,6 +497,7 @@ TEST(ContactLaw, FrictionalVariantCompressionOnlyNoCohesion) {
   step<Variant::Frictional>(c, 2 * N / kn, 0.0);  // lift off
   EXPECT_EQ(c.s.Fn, 0.0);
   EXPECT_EQ(c.s.Fs, 0.0);
+  EXPECT_FALSE(std::signbit(c.s.Fs));  // +0.0, not −0.0: bitwise state hashes stay clean
 }
 
 TEST(ContactLaw, StiffnessBoundsClosedForm) {
