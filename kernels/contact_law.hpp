@@ -38,6 +38,10 @@
 //    carries compression as soon as it starts to close again, i.e. it recloses at the
 //    current position, not where its faces separated. Gap tracking would need one more
 //    history column (the closing point); not done here.
+//  - Damage is driven by the accumulated (total) opening, literally as §2.4 says, not by
+//    the opening beyond a plastic offset. So after crushing on the cap (u_n < 0 permanently)
+//    the contact reaches F_t0 in tension while u_n is still negative and then holds a
+//    tensile plateau without damage until u_n passes u_pn: extra dissipation after crushing.
 //  - Dissipation (Energy = true) is defined as the trapezoidal work ½(F_old + F_new)Δu
 //    minus the change of the stored energy ½F²/k, normal plus shear. Writing the trial as
 //    F_tr = F_old + kΔu and the return-mapping correction as δ = F_tr − F_new, that
