@@ -1,0 +1,111 @@
+#include "io/json.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace pm2d {
+namespace {
+
+void newline(std::string& out, int indent, int level) {
+  if (indent <= 0) return;
+  out += '\n';
+  out.append(static_cast<std::size_t>(indent * level), ' ');
+}
+
+}  // namespace
+
+std::string json_quote(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      default:
+        if (c < 0x20) out += fmt::format("\\u{:04x}", c);
+        else out += ch;
+    }
+  }
+  return out + '"';
+}
+
+JsonObject& JsonObject::set(std::string_view key, JsonValue v) {
+  for (auto& [k, x] : items_)
+    if (k == key) return x = std::move(v), *this;
+  items_.emplace_back(std::string(key), std::move(v));
+  return *this;
+}
+
+JsonObject& JsonObject::object(std::string_view key) {
+  for (auto& [k, x] : items_)
+    if (k == key) {
+      if (!x.as_object()) x = JsonObject{};
+      return *x.as_object();
+    }
+  items_.emplace_back(std::string(key), JsonObject{});
+  return *items_.back().second.as_object();
+}
+
+bool JsonObject::contains(std::string_view key) const {
+  for (const auto& [k, x] : items_)
+    if (k == key) return true;
+  return false;
+}
+
+void JsonObject::write(std::string& out, int indent, int level) const {
+  if (items_.empty()) {
+    out += "{}";
+    return;
+  }
+  out += '{';
+  for (std::size_t i = 0; i < items_.size(); ++i) {
+    if (i) out += ',';
+    newline(out, indent, level + 1);
+    out += json_quote(items_[i].first);
+    out += indent > 0 ? ": " : ":";
+    items_[i].second.write(out, indent, level + 1);
+  }
+  newline(out, indent, level);
+  out += '}';
+}
+
+std::string JsonObject::dump(int indent) const {
+  std::string out;
+  write(out, indent, 0);
+  return out + '\n';
+}
+
+void JsonValue::write(std::string& out, int indent, int level) const {
+  struct Visitor {
+    std::string& out;
+    int indent, level;
+    void operator()(std::nullptr_t) const { out += "null"; }
+    void operator()(bool b) const { out += b ? "true" : "false"; }
+    void operator()(std::int64_t x) const { out += fmt::format("{}", x); }
+    void operator()(std::uint64_t x) const { out += fmt::format("{}", x); }
+    void operator()(double x) const { out += std::isfinite(x) ? fmt::format("{}", x) : "null"; }
+    void operator()(const std::string& s) const { out += json_quote(s); }
+    void operator()(const JsonArray& a) const {
+      if (a.empty()) {
+        out += "[]";
+        return;
+      }
+      out += '[';
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        if (i) out += indent > 0 ? ", " : ",";
+        a[i].write(out, indent, level);
+      }
+      out += ']';
+    }
+    void operator()(const JsonObject& o) const { o.write(out, indent, level); }
+  };
+  std::visit(Visitor{out, indent, level}, v_);
+}
+
+}  // namespace pm2d
