@@ -145,6 +145,47 @@ TEST(FrameElement, RigidMotionAndObjectivity) {
   }
 }
 
+// Moment return map of one element (chord fixed along x, so θ̄ = θ): elastic inside the
+// box; once end i hinges at M_p, end j sees the condensed stiffness 3EI/L0 (a pinned-fixed
+// beam), not 4EI/L0 as independent clamping of the two ends would give; unloading is
+// elastic with the full stiffness; with both ends hinged M = (±M_p, ±M_p). In every state
+// M = K(θ̄ − θ_p) holds (the plastic rotations are the history).
+TEST(FrameElement, PlasticMomentReturnMap) {
+  const FrameSection sec = steel();
+  const Real L0 = kL / 20, EI = sec.E * sec.I, Mp = sec.M_p, k = 2 * EI / L0;
+  const V2 xi{0, 0}, xj{L0, 0};
+  FrameElementHistory h;
+  auto at = [&](Real ti, Real tj) {
+    frame_element_forces(sec, L0, 0.0, xi, ti, xj, tj, h);
+    EXPECT_NEAR(h.M_i, k * (2 * (ti - h.thp_i) + (tj - h.thp_j)), 1e-9 * Mp);
+    EXPECT_NEAR(h.M_j, k * ((ti - h.thp_i) + 2 * (tj - h.thp_j)), 1e-9 * Mp);
+  };
+  const Real ty = Mp / (2 * k);  // θ_i that yields end i with θ_j = 0
+  at(0.5 * ty, 0);
+  EXPECT_EQ(h.thp_i, 0.0);
+  EXPECT_NEAR(h.M_i, 0.5 * Mp, 1e-12 * Mp);
+  at(3 * ty, 0);  // hinge at i
+  EXPECT_DOUBLE_EQ(h.M_i, Mp);
+  EXPECT_NEAR(h.M_j, 0.5 * Mp, 1e-12 * Mp);
+  EXPECT_NEAR(h.thp_i, 2 * ty, 1e-12 * ty);
+  EXPECT_EQ(h.thp_j, 0.0);
+  const Real Mj0 = h.M_j, dj = 0.1 * ty;
+  at(3 * ty, dj);  // end j loaded through the hinge: 3EI/L0
+  EXPECT_DOUBLE_EQ(h.M_i, Mp);
+  EXPECT_NEAR(h.M_j - Mj0, 3 * EI / L0 * dj, 1e-9 * 3 * EI / L0 * dj);
+  const Real Mi1 = h.M_i, Mj1 = h.M_j;
+  at(3 * ty - dj, dj);  // unload end i: elastic, full stiffness
+  EXPECT_NEAR(h.M_i - Mi1, -2 * k * dj, 1e-9 * 2 * k * dj);
+  EXPECT_NEAR(h.M_j - Mj1, -k * dj, 1e-9 * k * dj);
+  at(3 * ty, -10 * ty);  // reverse bending of end j beyond yield: two hinges
+  EXPECT_DOUBLE_EQ(std::fabs(h.M_j), Mp);
+  EXPECT_LT(h.M_j, 0.0);
+  EXPECT_LE(std::fabs(h.M_i), Mp);
+  at(20 * ty, 20 * ty);  // double curvature-free rotation: both ends at +M_p
+  EXPECT_DOUBLE_EQ(h.M_i, Mp);
+  EXPECT_DOUBLE_EQ(h.M_j, Mp);
+}
+
 // Largest eigenvalue of the symmetric PSD matrix D^{-1/2} K D^{-1/2} (power iteration; the
 // matrices here are 6×6 with well separated top eigenvalues).
 template <int n>
