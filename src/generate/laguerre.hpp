@@ -28,6 +28,10 @@ struct LaguerreResult {
   std::vector<double> cell_area;            ///< per particle, of the clipped cell
   double mean_edge = 0;
   std::size_t dropped_short = 0;            ///< edges dropped (< drop_rel × mean edge)
+  std::size_t dropped_short_boundary = 0;   ///< boundary pieces dropped (same threshold)
+  /// Points with no power cell (hidden in the regular triangulation, duplicates, or an
+  /// empty clipped cell), ascending: no edges, cell_area 0. Empty for non-overlapping discs.
+  std::vector<Index> hidden;
 };
 
 /// Deterministic for given inputs. Edges shorter than drop_rel × mean edge are dropped.
