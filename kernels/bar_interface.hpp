@@ -70,8 +70,8 @@ inline BarInterfaceParams make_bar_interface_params(Real EA, Real EI, Real L_e, 
   return p;
 }
 
-/// Spring history of one link: forces in the current chord frame (axial along t,
-/// transverse along n = perp(t)), so that they turn with the bar (objective under rigid
+/// Spring history of one link (24 bytes): forces in the current chord frame (axial along
+/// t, transverse along n = perp(t)), so that they turn with the bar (objective under rigid
 /// rotation).
 struct BarInterfaceHistory {
   Real F_a = 0;  ///< N

@@ -28,6 +28,10 @@
 //
 // Sign convention: the returned forces are those the element EXERTS ON the nodes (add them
 // to the node force sums directly; at rest under a load P they cancel P).
+//
+// Reference state: nodal rotations are measured from the configuration in which the
+// element was created (the builder creates nodes with θ = 0). An element added later to a
+// node that has already turned would need its own reference rotations (not supported).
 #pragma once
 #include <cmath>
 
@@ -104,9 +108,13 @@ inline void return_map_moments(Real k, Real M_p, Real Me_i, Real Me_j, Real& thp
       const Real Mb = b - k * dthp;
       if (std::fabs(Mb) <= M_p) {
         if (end == 0) {
-          M_i = Ma, M_j = Mb, thp_i += dthp;
+          M_i = Ma;
+          M_j = Mb;
+          thp_i += dthp;
         } else {
-          M_j = Ma, M_i = Mb, thp_j += dthp;
+          M_j = Ma;
+          M_i = Mb;
+          thp_j += dthp;
         }
         return;
       }
