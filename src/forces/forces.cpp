@@ -1,6 +1,6 @@
 #include "forces/forces.hpp"
 
-#include "kernels/contact_kinematics.hpp"
+#include "forces/pair_kernel.hpp"
 
 namespace pm2d {
 
@@ -30,41 +30,6 @@ void wall_kinematics(const World& w, std::vector<WallKin>& out) {
 
 namespace {
 
-// One pair contact: kinematics → law → forces on both particles (MODEL.md §2.2).
-template <law::Variant V, bool E>
-inline void pair_one(ParticleStore& P, ContactStore& C, const law::Params& prm, Index i, Real dt) {
-  const Index a = C.a[i], b = C.b[i];
-  const kin::Frame f = kin::pair_frame({P.x[a], P.y[a]}, {P.x[b], P.y[b]}, {P.vx[a], P.vy[a]},
-                                       {P.vx[b], P.vy[b]}, P.w[a], P.w[b], C.fa[i], dt);
-  law::State s{C.Fn[i], C.Fs[i], C.un[i], C.us[i], C.un_max[i], C.us_max[i], C.crack[i]};
-  const Real diss = law::update<V, E>(prm, C.A[i], C.d0[i], f.dun, f.dus, s);
-  C.Fn[i] = s.Fn; C.Fs[i] = s.Fs; C.un[i] = s.un; C.us[i] = s.us;
-  C.un_max[i] = s.un_max; C.us_max[i] = s.us_max; C.crack[i] = s.crack;
-  if constexpr (E) C.dissipated[i] += diss;
-  const V2 F = kin::force_on_A(f, s.Fn, s.Fs);
-  P.fx[a] += F.x; P.fy[a] += F.y; P.mz[a] += cross(f.rA, F);
-  P.fx[b] -= F.x; P.fy[b] -= F.y; P.mz[b] -= cross(f.rB, F);
-}
-
-// One particle–wall contact: the wall is body B; only the particle is written here.
-template <law::Variant V, bool E>
-inline void wall_one(ParticleStore& P, WallContactStore& C, const law::Params& prm,
-                     const WallKin* wk, Index i, Real dt) {
-  const Index a = C.p[i];
-  const WallKin& W = wk[C.wall[i]];
-  const V2 xa{P.x[a], P.y[a]};
-  const kin::Frame f = kin::wall_frame(xa, {P.vx[a], P.vy[a]}, P.w[a], W.s0, W.n, W.X, W.v, W.w, dt);
-  law::State s{C.Fn[i], C.Fs[i], C.un[i], C.us[i], C.un_max[i], C.us_max[i], C.crack[i]};
-  const Real diss = law::update<V, E>(prm, C.A[i], C.h0[i], f.dun, f.dus, s);
-  C.Fn[i] = s.Fn; C.Fs[i] = s.Fs; C.un[i] = s.un; C.us[i] = s.us;
-  C.un_max[i] = s.un_max; C.us_max[i] = s.us_max; C.crack[i] = s.crack;
-  if constexpr (E) C.dissipated[i] += diss;
-  const V2 F = kin::force_on_A(f, s.Fn, s.Fs);
-  const V2 xc = xa + f.rA;
-  C.xc[i] = xc.x; C.yc[i] = xc.y;
-  P.fx[a] += F.x; P.fy[a] += F.y; P.mz[a] += cross(f.rA, F);
-}
-
 template <law::Variant V, bool E>
 void pair_batch(World& w, const law::Params& prm, const Batch& bt) {
   if (bt.serial()) {
@@ -84,22 +49,6 @@ void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch
   } else {
 #pragma omp for schedule(static)
     for (Index i = bt.begin; i < bt.end; ++i) wall_one<V, E>(w.P, w.WC, prm, wk, i, w.dt);
-  }
-}
-
-// The one place a runtime variant becomes a template argument.
-template <class Fn>
-inline void with_variant(law::Variant v, bool energy, Fn&& fn) {
-  using law::Variant;
-  auto go = [&](auto vtag) {
-    if (energy) fn(vtag, std::true_type{});
-    else fn(vtag, std::false_type{});
-  };
-  switch (v) {
-    case Variant::Elastic: go(std::integral_constant<Variant, Variant::Elastic>{}); break;
-    case Variant::Softening: go(std::integral_constant<Variant, Variant::Softening>{}); break;
-    case Variant::SofteningCap: go(std::integral_constant<Variant, Variant::SofteningCap>{}); break;
-    case Variant::Frictional: go(std::integral_constant<Variant, Variant::Frictional>{}); break;
   }
 }
 

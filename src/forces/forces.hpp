@@ -10,7 +10,7 @@
 // The law variant is chosen per batch (one switch per batch), the loop body is a template
 // instance with no branch on the variant (STYLE.md lesson 5).
 #pragma once
-#include "kernels/contact_law.hpp"
+#include "forces/pair_kernel.hpp"
 #include "scene/world.hpp"
 
 namespace pm2d {
@@ -22,11 +22,6 @@ struct LawTable {
 };
 LawTable make_law_table(const Case& cs);
 
-/// Per-step kinematic state of each wall (surface point, normal, velocity), small.
-struct WallKin {
-  V2 s0, n, X, v;
-  Real w;
-};
 void wall_kinematics(const World& w, std::vector<WallKin>& out);
 
 void zero_forces_omp(World& w);

@@ -9,6 +9,7 @@ namespace pm2d {
 
 Solver::Solver(World& w) : w_(w), lt_(make_law_table(w.cs)) {
   rate = w.cs.loading.rate;
+  parallel_ = w.C.size() >= 4096;
   setup();
 }
 
@@ -134,7 +135,7 @@ void Solver::walls_single() {
 
 void Solver::step() {
   wall_kinematics(w_, wk_);
-#pragma omp parallel
+#pragma omp parallel if (parallel_)
   {
     zero_forces_omp(w_);
     pair_forces_omp(w_, lt_, energy);

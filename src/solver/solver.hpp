@@ -65,6 +65,9 @@ class Solver {
   V2 prev_top_force;        ///< for the trapezoidal work increment
   bool energy = true;       ///< tally dissipation per contact (template flag of the kernels)
 
+  /// Run the step's parallel region even for a small scene (tests of the parallel path).
+  void set_parallel(bool on) { parallel_ = on; }
+
   double stress() const;    ///< σ_v, Pa, compression positive (MODEL.md §3.2)
   double disp() const;      ///< δ_v, m, shortening positive
 
@@ -73,6 +76,9 @@ class Solver {
   void walls_single();
   World& w_;
   LawTable lt_;
+  /// Small scenes run on one thread: a barrier per batch costs more than the work. The
+  /// result is the same bitwise either way (fixed accumulation order).
+  bool parallel_ = true;
   std::vector<WallKin> wk_;
   double dt_crit_ = 0;
 };

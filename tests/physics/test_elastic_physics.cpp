@@ -45,7 +45,7 @@ TEST(TwoDiscs, OscillateWithTheAnalyticPeriod) {
   // Time the zero crossings of the relative velocity (every half period).
   std::vector<double> crossings;
   double prev = w.P.vx[1] - w.P.vx[0];
-  for (int i = 0; i < 400; ++i) {
+  for (int i = 0; i < 1500; ++i) {
     s.step();
     const double rel = w.P.vx[1] - w.P.vx[0];
     if ((prev > 0) != (rel > 0)) {  // interpolate the crossing inside the step
@@ -66,7 +66,7 @@ TEST(Assembly, UndampedEnergyIsConserved) {
   cs.materials.law = LawKind::Elastic;
   cs.solver.mass = MassMode::Real;
   cs.solver.damping = 0.0;
-  cs.solver.safety = 0.1;  // leap-frog energy fluctuation ∝ (ωΔt)²: small at s = 0.1
+  cs.solver.safety = 0.05;  // leap-frog energy fluctuation ∝ (ωΔt)²: small at s = 0.05
   World w = assemble(cs);
   w.WC = WallContactStore{};  // free assembly: no platens
   w.walls.clear();
@@ -86,8 +86,8 @@ TEST(Assembly, UndampedEnergyIsConserved) {
     if (i % 50 == 0) worst = std::max(worst, std::fabs(total_mechanical_energy(s) - e0) / e0);
   }
   EXPECT_GT(s.measure().strain, 0.05 * e0) << "the assembly must actually exchange energy";
-  // Tolerance: leap-frog with half-step kinetic energy fluctuates by O((ωΔt)²) ≈ 1 % at
-  // s = 0.1 (Δt = 0.2 √(m/k)); there is no secular drift for the elastic law.
+  // Tolerance: leap-frog with half-step kinetic energy fluctuates by O((ωΔt)²): 2.8 % was
+  // measured at s = 0.1, a quarter of that is expected at s = 0.05; no secular drift.
   EXPECT_LT(worst, 0.02);
 }
 
@@ -101,12 +101,14 @@ TEST(Assembly, RigidBodyMotionCreatesNoContactForce) {
   const V2 c{0.5 * cs.specimen.width, 0.5 * cs.specimen.height};
   const V2 V{3e-6, -2e-6};
   const double omega = 2e-4;  // rad/step
-  for (std::size_t i = 0; i < w.P.size(); ++i) {
-    const V2 v = V + cross(omega, V2{w.P.x[i], w.P.y[i]} - c);
-    w.P.vx[i] = v.x; w.P.vy[i] = v.y; w.P.w[i] = omega;
-  }
   double fmax = 0;
   for (int i = 0; i < 100; ++i) {
+    // A rigid motion keeps its velocity field attached to the body: set it from the current
+    // positions before each step (the centripetal part would need a force otherwise).
+    for (std::size_t k = 0; k < w.P.size(); ++k) {
+      const V2 v = V + cross(omega, V2{w.P.x[k], w.P.y[k]} - c);
+      w.P.vx[k] = v.x; w.P.vy[k] = v.y; w.P.w[k] = omega;
+    }
     s.step();
     for (std::size_t k = 0; k < w.C.size(); ++k) fmax = std::max({fmax, std::fabs(w.C.Fn[k]), std::fabs(w.C.Fs[k])});
   }
@@ -144,12 +146,13 @@ TEST(Assembly, ElasticModuliMatchTheClosedFormsAndPlatensBalance) {
   std::printf("E = %.5g GPa (closed form %.5g, ratio %.4f), nu = %.4f (closed form %.4f), %d points\n",
               el.E * 1e-9, E_cf * 1e-9, el.E / E_cf, el.nu, nu_cf, el.points);
   ASSERT_GE(el.points, 5);
-  // Tolerance: the closed forms assume a uniform strain of every contact (an upper bound of
-  // the stiffness); a random assembly relaxes locally, which lowers E by a few per cent and
-  // moves ν; ±10 % on E and ±0.04 on ν bound what the uniform-strain estimate can claim for
-  // a few hundred particles.
-  EXPECT_NEAR(el.E / E_cf, 1.0, 0.10);
-  EXPECT_NEAR(el.nu, nu_cf, 0.04);
+  // Tolerance: the closed forms assume a uniform strain of every contact; a random assembly
+  // of ≈ 300 particles relaxes locally and has a sampling spread of its own. Measured here:
+  // E/E_cf = 1.004, ν = 0.161 vs 0.166. ±5 % on E and ±0.02 on ν leave room for that spread
+  // while catching any error of geometry or stiffness (a wrong A_c, d, or k_s = α k_n shows
+  // up as tens of per cent).
+  EXPECT_NEAR(el.E / E_cf, 1.0, 0.05);
+  EXPECT_NEAR(el.nu, nu_cf, 0.02);
   // Quasi-static equilibrium: bottom and top reactions agree.
   EXPECT_NEAR(last.bottom_stress_MPa / last.stress_MPa, 1.0, 0.01);
 }

@@ -12,6 +12,7 @@ std::string run_hash(const Case& cs, int threads, int steps, bool reference) {
   Threads t(threads);
   World w = assemble(cs);
   Solver s(w);
+  s.set_parallel(true);  // the tiny scene would otherwise run its step on one thread
   for (int i = 0; i < steps; ++i) reference ? s.step_reference() : s.step();
   return state_hash(w);
 }
