@@ -85,6 +85,7 @@ void add_platens(World& w, const LaguerreResult& lag) {
   for (const BoundaryEdge& e : lag.boundary) {
     if (e.side == Side::Left) w.face_left.push_back(e.p);
     if (e.side == Side::Right) w.face_right.push_back(e.p);
+    if (e.side == Side::Left || e.side == Side::Right) w.side_edges.push_back(e);
     if (e.side != Side::Bottom && e.side != Side::Top) continue;  // side faces are free
     const std::uint8_t wall = e.side == Side::Bottom ? kBottomPlaten : kTopPlaten;
     const Index i = static_cast<Index>(C.size());

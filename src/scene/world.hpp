@@ -7,6 +7,7 @@
 
 #include "boundary/walls.hpp"
 #include "contacts/contact_store.hpp"
+#include "generate/laguerre.hpp"
 #include "particles/particle_store.hpp"
 #include "scene/case.hpp"
 
@@ -37,6 +38,8 @@ struct World {
   /// Particles whose Laguerre cell touches the left / right face: their mean horizontal
   /// displacement gives the lateral strain (CASES.md §1, Poisson's ratio).
   std::vector<Index> face_left, face_right;
+  /// The Laguerre cells' boundary pieces on the left and right faces (end plates, §4.4).
+  std::vector<BoundaryEdge> side_edges;
 };
 
 }  // namespace pm2d
