@@ -63,6 +63,7 @@ struct Desc {
   bool* (*b)(Case&) = nullptr;
   std::string* (*s)(Case&) = nullptr;
   std::vector<double>* (*dl)(Case&) = nullptr;
+  std::vector<int>* (*il)(Case&) = nullptr;
   int (*eget)(const Case&) = nullptr;
   void (*eset)(Case&, int) = nullptr;
 };
@@ -89,6 +90,9 @@ Desc make_key(std::string_view key, F f, Range r, std::string_view doc, Names na
   } else if constexpr (std::is_same_v<T, std::vector<double>>) {
     d.info.type = KeyType::DoubleList;
     d.dl = +f;
+  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+    d.info.type = KeyType::IntList;
+    d.il = +f;
   } else {
     static_assert(std::is_enum_v<T>, "unsupported case field type");
     d.info.type = KeyType::Enum;
@@ -158,7 +162,7 @@ const std::vector<Desc>& keys() {
       PM2D_ENUM(loading.mode, "platen velocity control", "constant", "adaptive"),
       PM2D_KEY(loading.rate, kPositive, "m/step (density scaling) or m/s (real masses)"),
       PM2D_KEY(loading.max_disp, kNonNeg, "m, displacement limit; 0: 2 % of the height"),
-      PM2D_KEY(loading.stop_fraction, kFraction, "stop post-peak when σ_v < fraction × peak; 0: off"),
+      PM2D_KEY(loading.stop_fraction, kFraction, "stop post-peak when σ_v < fraction × peak (armed once the peak lies beyond 2 % of max_disp); 0: off"),
       PM2D_KEY(loading.adaptive_target, kPositive, "adaptive: unbalanced-force ratio target"),
       PM2D_KEY(loading.rate_min, kPositive, "adaptive: lowest rate"),
       PM2D_KEY(loading.rate_max, kPositive, "adaptive: highest rate"),
@@ -170,6 +174,23 @@ const std::vector<Desc>& keys() {
       PM2D_KEY(checkpoint.every_steps, kNonNeg, "checkpoint every this many steps; 0: off"),
       PM2D_KEY(checkpoint.every_minutes, kNonNeg, "checkpoint every this many wall minutes; 0: off"),
       PM2D_KEY(checkpoint.keep, between(1, 1000), "checkpoints kept"),
+
+      // Steel connectors (MODEL.md §4). Cross-key checks (list lengths, levels inside the
+      // height) run when the frame module is built (src/frame/frame_module.cpp).
+      PM2D_KEY(bars.levels, kPositive, "m from the base, bar level heights; empty: no bars"),
+      PM2D_KEY(bars.per_level, between(1, 1000), "bars lumped per level (same length as bars.levels)"),
+      PM2D_KEY(bars.diameter, kPositive, "m, bar diameter d"),
+      PM2D_KEY(bars.elements, between(1, 10000), "frame elements per bar"),
+      PM2D_KEY(bars.E, kPositive, "Pa, steel Young's modulus"),
+      PM2D_KEY(bars.sigma_y, kPositive, "Pa, steel yield stress"),
+      PM2D_ENUM(bars.bond, "bar-particle interface: strong K = 1000, weak K = 0.001, none", "strong", "weak", "none"),
+      PM2D_KEY(bars.K, kNonNeg, "interface stiffness factor K; 0: from bars.bond"),
+      PM2D_KEY(bars.hole_diameter, kNonNeg, "m, drilled hole D_hole (link selection)"),
+      PM2D_KEY(bars.tau_b, kPositive, "Pa, bond strength (axial plateau)"),
+      PM2D_KEY(bars.plates, kAny, "rigid end plates at both bar ends"),
+      PM2D_KEY(bars.plate_height, kPositive, "m, plate extent along the height"),
+      PM2D_KEY(bars.plate_thickness, kPositive, "m, plate thickness"),
+      PM2D_KEY(bars.steel_density, kPositive, "kg/m³, bars and plates (real-mass mode)"),
   };
   return k;
 }
@@ -286,6 +307,11 @@ std::string format_value(const Desc& d, const Case& cc) {
       for (const double x : *d.dl(c)) s += (s.size() > 1 ? ", " : "") + format_double(x);
       return s + "]";
     }
+    case KeyType::IntList: {
+      std::string s = "[";
+      for (const int x : *d.il(c)) s += (s.size() > 1 ? ", " : "") + fmt::format("{}", x);
+      return s + "]";
+    }
   }
   return "";
 }
@@ -304,6 +330,7 @@ const char* type_name(KeyType t) {
     case KeyType::String: return "string";
     case KeyType::Enum: return "enum";
     case KeyType::DoubleList: return "list of floats";
+    case KeyType::IntList: return "list of integers";
   }
   return "?";
 }
@@ -433,6 +460,19 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
         out.push_back(x);
       }
       *d.dl(c) = std::move(out);
+      return;
+    }
+    case KeyType::IntList: {
+      if (!v.is_array()) wrong("an array of integers");
+      std::vector<int> out;
+      for (const toml::value& e : v.as_array()) {
+        std::int64_t x = 0;
+        if (!as_int(e, x))
+          fail(w, k.key, fmt::format("expected an array of integers, got an element {}", describe_toml(e)));
+        check_range(w, k, static_cast<double>(x), fmt::format("{}", x));
+        out.push_back(static_cast<int>(x));
+      }
+      *d.il(c) = std::move(out);
       return;
     }
   }
@@ -701,6 +741,7 @@ std::vector<std::string> diff_cases(const Case& a, const Case& b) {
         eq = x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin(), same);
         break;
       }
+      case KeyType::IntList: eq = *d.il(ma) == *d.il(mb); break;
     }
     if (!eq) out.emplace_back(d.info.key);
   }

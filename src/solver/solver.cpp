@@ -202,8 +202,11 @@ StopReason Solver::check_stop() const {
   if (cs.run.max_steps > 0 && w_.step >= cs.run.max_steps) return StopReason::MaxSteps;
   const double maxd = cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
   if (w_.walls.size() > kTopPlaten && disp() >= maxd) return StopReason::MaxDisp;
-  if (cs.loading.stop_fraction > 0 && peak_stress > 0 && disp() > disp_at_peak &&
-      stress() < cs.loading.stop_fraction * peak_stress)
+  // The post-peak criterion is armed only once the peak lies beyond 2 % of the displacement
+  // limit: the start-up transient of the platen makes an early, tiny stress spike that
+  // must not count as the specimen's peak.
+  if (cs.loading.stop_fraction > 0 && peak_stress > 0 && disp_at_peak >= 0.02 * maxd &&
+      disp() > disp_at_peak && stress() < cs.loading.stop_fraction * peak_stress)
     return StopReason::PostPeak;
   return StopReason::None;
 }
