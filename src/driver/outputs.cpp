@@ -47,6 +47,40 @@ void RunOutputs::curve_row(const CurvePoint& p) {
                m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate});
 }
 
+OutputCursors RunOutputs::cursors() const {
+  OutputCursors c;
+  c.curve_rows = curve_ ? curve_->rows() : 0;
+  if (vtk_) {
+    c.vtk_frames = vtk_->index;
+    c.vtk_last_step = vtk_->last_step;
+  }
+  return c;
+}
+
+void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& points) {
+  if (c.curve_rows > points.size())
+    throw std::runtime_error(fmt::format("resume: {} curve rows but {} checkpointed points", c.curve_rows, points.size()));
+  if (c.curve_rows > 0 || fs::exists(fs::path(dir_) / "curve.csv")) {
+    curve_ = std::make_unique<CsvWriter>((fs::path(dir_) / "curve.csv").string(), curve_columns());
+    if (curve_->rows() >= c.curve_rows) {
+      curve_->truncate_to_rows(c.curve_rows);
+    } else {  // rows lost (e.g. a crash before the OS wrote them): rewrite them all
+      curve_->truncate_to_rows(0);
+      for (std::size_t i = 0; i < c.curve_rows; ++i) curve_row(points[i]);
+    }
+  }
+  if (vtk_) {
+    // Frames are added at strictly increasing steps, so the first vtk_frames of them are
+    // exactly those with step <= vtk_last_step.
+    const double t = c.vtk_frames > 0 ? static_cast<double>(c.vtk_last_step) : -1.0;
+    vtk_->particles.drop_after(t);
+    vtk_->contacts.drop_after(t);
+    vtk_->platens.drop_after(t);
+    vtk_->index = static_cast<int>(c.vtk_frames);
+    vtk_->last_step = c.vtk_last_step;
+  }
+}
+
 void RunOutputs::vtk_state(World& w, const Solver& s) {
   if (!vtk_ || vtk_->last_step == w.step) return;
   vtk_->last_step = w.step;

@@ -1,5 +1,6 @@
 // The output folder of a run (CASES.md §4): curve.csv, summary.json, vtk/.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -7,6 +8,13 @@
 #include "io/atomic_file.hpp"
 
 namespace pm2d {
+
+/// Where the outputs of a run stand (checkpointed, so that a resumed run continues them).
+struct OutputCursors {
+  std::uint64_t curve_rows = 0;          ///< data rows of curve.csv
+  std::int64_t vtk_frames = 0;           ///< frames written to each VTK series
+  std::uint64_t vtk_last_step = ~0ull;   ///< step of the last frame (~0: none)
+};
 
 class RunOutputs {
  public:
@@ -18,6 +26,12 @@ class RunOutputs {
                const std::string& message, double wall_seconds, double step_seconds, int threads);
   void generation_summary(World& w);
   static const std::vector<std::string>& curve_columns();
+
+  OutputCursors cursors() const;
+  /// Resume at cursor C: curve.csv keeps exactly C.curve_rows rows (rewritten from POINTS,
+  /// the checkpointed rows, if the file holds fewer) and the VTK series drop the frames
+  /// written after the checkpoint.
+  void resume(const OutputCursors& c, const std::vector<CurvePoint>& points);
 
  private:
   std::string dir_;
