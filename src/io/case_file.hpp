@@ -18,7 +18,7 @@
 
 namespace pm2d {
 
-enum class KeyType : std::uint8_t { Double, Int, UInt64, Bool, String, Enum, DoubleList };
+enum class KeyType : std::uint8_t { Double, Int, UInt64, Bool, String, Enum, DoubleList, IntList };
 
 /// Read-only view of one schema entry (for docs and tests).
 struct KeyInfo {

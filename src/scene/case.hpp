@@ -99,6 +99,29 @@ struct CheckpointSection {
   int keep = 3;
 };
 
+/// Bond of the bar–particle interface (MODEL.md §4.3): strong K = 1000, weak K = 0.001,
+/// none = no interface (the bars act through the end plates only).
+enum class BondKind : std::uint8_t { Strong, Weak, None };
+
+/// Steel connectors (MODEL.md §4). Levels are heights from the base (m); per_level[k] bars
+/// of diameter d are lumped into the section of level k. Empty levels: no bars.
+struct BarsSection {
+  std::vector<double> levels;   ///< m from the base
+  std::vector<int> per_level;   ///< bars per level (same length as levels)
+  double diameter = 0.012;      ///< m
+  int elements = 20;            ///< frame elements per bar
+  double E = 200e9;             ///< Pa
+  double sigma_y = 590e6;       ///< Pa
+  BondKind bond = BondKind::Strong;
+  double K = 0;                 ///< interface factor override; 0: from bond
+  double hole_diameter = 0.016; ///< m, D_hole
+  double tau_b = 2.0e6;         ///< Pa, bond strength
+  bool plates = true;           ///< end plates (MODEL.md §4.4)
+  double plate_height = 0.10;   ///< m, along the wall height
+  double plate_thickness = 0.05;  ///< m
+  double steel_density = 7850;  ///< kg/m³ (real-mass mode)
+};
+
 struct Case {
   std::string source_file;  ///< where it was read from (for messages)
   RunSection run;
@@ -108,6 +131,7 @@ struct Case {
   LoadingSection loading;
   OutputSection output;
   CheckpointSection checkpoint;
+  BarsSection bars;
 
   /// Material of a contact type (m–s uses the mortar material, MODEL.md §2.5).
   const ContactMaterial& material(ContactType t) const {

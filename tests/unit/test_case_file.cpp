@@ -231,6 +231,7 @@ std::string other_value(const KeyInfo& k, const std::string& current) {
         if (fmt::format("\"{}\"", n) != current) return std::string(n);
       return "";
     case KeyType::DoubleList: return "[0.1, 0.30000000000000004, 0.7]";
+    case KeyType::IntList: return "[3, 1, 4]";
   }
   return "";
 }
