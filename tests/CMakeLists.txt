@@ -20,3 +20,8 @@ foreach(src ${PM2D_TEST_SOURCES})
                          PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=${nt}" LABELS "${group}")
   endforeach()
 endforeach()
+
+# Tool tests (Python, Debian's python3): each prints its own verdict and sets the exit code.
+add_test(NAME tools.calibrate_selftest
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_selftest.py $<TARGET_FILE:pm2d>)
+set_tests_properties(tools.calibrate_selftest PROPERTIES LABELS tools TIMEOUT 300)
