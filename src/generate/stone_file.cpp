@@ -1,0 +1,160 @@
+// Stones read from a polygon file (MODEL.md §3.1 step 1: "one polygon per stone; e.g. traced
+// from a photograph of the wall face"), case key specimen.stones_file.
+//
+// Format (plain text, CSV):
+//   # comment lines start with '#'; blank lines are ignored
+//   stone_id,x,y            <- optional header line (exactly these names)
+//   1,0.012,0.020           <- one vertex per line: integer stone id, x and y in metres
+//   1,0.180,0.024
+//   1,0.170,0.150
+//   1,0.012,0.020           <- the ring is closed: the last vertex repeats the first
+//   2,...
+// Coordinates are in the specimen's frame: origin at the bottom-left corner of the face,
+// x along the width W (the wall thickness), y up along the height H. A stone's vertices are
+// consecutive lines with the same id, in order around the stone (either direction; stored
+// counter-clockwise); a stone needs at least 3 distinct vertices. Stones are numbered in
+// the order they appear. A stone whose horizontal extent is ≥ 90 % of W is a through-stone.
+// A trailing ",..." of extra columns is not allowed (so that a mistyped file is not read
+// half-right). Stones may touch each other and the domain boundary but not overlap it.
+//
+// Rejected, with pm2d::InputError naming the file, the line or the stone (its id and its
+// line range) and the reason: an unparsable line, a stone id that reappears after another
+// stone started, an open ring, fewer than 3 distinct vertices, a zero-area or
+// self-intersecting polygon, a vertex outside [0, W] × [0, H], two overlapping stones
+// (common area > 1e-12 of the smaller stone's area, computed exactly: stones_cgal.cpp).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "generate/stones.hpp"
+#include "generate/wall.hpp"
+
+namespace pm2d {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+bool parse_double(const std::string& t, double& v) {
+  const std::string s = trim(t);
+  if (s.empty()) return false;
+  const char* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, v);
+  return r.ec == std::errc() && r.ptr == end && std::isfinite(v);
+}
+
+bool parse_id(const std::string& t, long long& v) {
+  const std::string s = trim(t);
+  if (s.empty()) return false;
+  const char* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, v);
+  return r.ec == std::errc() && r.ptr == end;
+}
+
+struct RawStone {
+  long long id;
+  int first_line, last_line;
+  std::vector<V2> v;
+};
+
+}  // namespace
+
+std::vector<Stone> read_stones_file(const std::string& path, double width, double height) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open the stones file (specimen.stones_file)", path));
+  std::vector<RawStone> raw;
+  std::string line;
+  int lineno = 0;
+  bool seen_data = false;
+  const double eps = 1e-9 * std::max(width, height);
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    std::vector<std::string> f;
+    for (std::size_t b = 0;;) {
+      const std::size_t c = t.find(',', b);
+      f.push_back(t.substr(b, c == std::string::npos ? std::string::npos : c - b));
+      if (c == std::string::npos) break;
+      b = c + 1;
+    }
+    if (!seen_data && f.size() == 3 && trim(f[0]) == "stone_id" && trim(f[1]) == "x" && trim(f[2]) == "y") {
+      seen_data = true;
+      continue;
+    }
+    seen_data = true;
+    long long id;
+    V2 p;
+    if (f.size() != 3 || !parse_id(f[0], id) || !parse_double(f[1], p.x) || !parse_double(f[2], p.y))
+      throw InputError(fmt::format("{}:{}: cannot read '{}': expected 'stone_id,x,y' (an integer id and "
+                                   "two numbers in metres)", path, lineno, t));
+    if (p.x < -eps || p.x > width + eps || p.y < -eps || p.y > height + eps)
+      throw InputError(fmt::format("{}:{}: stone {}: vertex ({}, {}) lies outside the domain [0, {}] × [0, {}] m",
+                                   path, lineno, id, p.x, p.y, width, height));
+    if (raw.empty() || raw.back().id != id) {
+      for (const RawStone& r : raw)
+        if (r.id == id)
+          throw InputError(fmt::format("{}:{}: stone {} reappears (its vertices were on lines {}–{}); list each "
+                                       "stone's vertices on consecutive lines", path, lineno, id, r.first_line, r.last_line));
+      raw.push_back({id, lineno, lineno, {}});
+    }
+    raw.back().v.push_back(p);
+    raw.back().last_line = lineno;
+  }
+  if (raw.empty()) throw InputError(fmt::format("{}: no stones in the file", path));
+
+  std::vector<Stone> out;
+  for (const RawStone& r : raw) {
+    const std::string who = fmt::format("{}: stone {} (lines {}–{})", path, r.id, r.first_line, r.last_line);
+    if (r.v.size() < 2 || norm(r.v.back() - r.v.front()) > eps)
+      throw InputError(fmt::format("{}: the polygon is not closed: its last vertex ({}, {}) must repeat the "
+                                   "first ({}, {})", who, r.v.back().x, r.v.back().y, r.v.front().x, r.v.front().y));
+    std::vector<V2> p;
+    for (std::size_t k = 0; k + 1 < r.v.size(); ++k)
+      if (p.empty() || norm(r.v[k] - p.back()) > eps) p.push_back(r.v[k]);
+    while (p.size() > 1 && norm(p.back() - p.front()) <= eps) p.pop_back();
+    if (p.size() < 3)
+      throw InputError(fmt::format("{}: {} distinct vertices; a stone needs at least 3", who, p.size()));
+    const double a = stones::signed_area(p);
+    if (std::abs(a) <= 1e-12 * width * height)
+      throw InputError(fmt::format("{}: the polygon has zero area", who));
+    if (!stones::is_simple(p)) throw InputError(fmt::format("{}: the polygon intersects itself", who));
+    if (a < 0) std::reverse(p.begin(), p.end());
+    double x0 = p[0].x, x1 = p[0].x;
+    for (const V2& v : p) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
+    out.push_back({std::move(p), x1 - x0 >= 0.9 * width});
+  }
+  // Overlaps: exact common area of every pair whose bounding boxes meet.
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> box;
+  for (const Stone& s : out) {
+    Box b{s.polygon[0].x, s.polygon[0].y, s.polygon[0].x, s.polygon[0].y};
+    for (const V2& v : s.polygon)
+      b.x0 = std::min(b.x0, v.x), b.y0 = std::min(b.y0, v.y), b.x1 = std::max(b.x1, v.x), b.y1 = std::max(b.y1, v.y);
+    box.push_back(b);
+  }
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (std::size_t j = i + 1; j < out.size(); ++j) {
+      if (box[i].x1 <= box[j].x0 || box[j].x1 <= box[i].x0 || box[i].y1 <= box[j].y0 || box[j].y1 <= box[i].y0) continue;
+      const double common = stones::overlap_area(out[i].polygon, out[j].polygon);
+      const double small = std::min(stones::signed_area(out[i].polygon), stones::signed_area(out[j].polygon));
+      if (common > 1e-12 * small)
+        throw InputError(fmt::format("{}: stones {} (lines {}–{}) and {} (lines {}–{}) overlap (common area {:.3g} m²)",
+                                     path, raw[i].id, raw[i].first_line, raw[i].last_line, raw[j].id,
+                                     raw[j].first_line, raw[j].last_line, common));
+    }
+  return out;
+}
+
+}  // namespace pm2d

@@ -1,0 +1,63 @@
+// Rubble-stone wall specimens (MODEL.md §3.1 steps 1–2, CASES.md §1): the stones, generated
+// or read from a polygon file, and the particles packed into the stones and the mortar.
+//
+// Generated stones (specimen.stones_file empty), method in wall.cpp:
+//   through-stone bands at specimen.through_stone_heights_rel × H spanning the full width →
+//   the zones between them split into two leaves (x ≈ W/2) → each leaf zone tessellated by a
+//   capacity-constrained power diagram (CGAL regular triangulation, stones_cgal.cpp) whose
+//   cell areas follow the drawn stone sizes → each cell inset by half a mortar joint and made
+//   irregular (chamfered, rounded corners, inward-jittered outline) → the joint scale is
+//   solved so that the stone area fraction equals specimen.stone_area_fraction.
+// Read stones (specimen.stones_file): the CSV polygon format documented in stone_file.cpp.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+#include "generate/packing.hpp"
+#include "scene/case.hpp"
+
+namespace pm2d {
+
+struct Stone {
+  std::vector<V2> polygon;  ///< simple, counter-clockwise, metres, not closed (last ≠ first)
+  bool through = false;     ///< crosses the whole wall width (ties the two leaves)
+};
+
+/// Irregular rubble stones from the specimen.* keys; deterministic from run.seed.
+/// Throws InputError when the keys cannot give a wall (e.g. through-stones that overlap).
+std::vector<Stone> generate_stones(const Case& cs);
+
+/// Stones from a polygon file (format: stone_file.cpp); the domain is [0, width] × [0, height].
+/// Throws InputError naming the file, the line or stone and the reason.
+std::vector<Stone> read_stones_file(const std::string& path, double width, double height);
+
+struct WallParticles {
+  Discs discs;                    ///< stone particles (stone by stone), then mortar particles
+  std::vector<Material> material; ///< per disc
+  std::vector<Index> stone;       ///< per disc: index into `stones`, kNone for mortar
+  std::vector<Stone> stones;
+  double stone_area_fraction = 0;      ///< Σ stone area / (W H)
+  double packing_fraction_stone = 0;   ///< Σ πR² of stone particles / Σ stone area
+  double packing_fraction_mortar = 0;  ///< Σ πR² of mortar particles / mortar area
+  double mean_stone_size = 0;          ///< m, mean equal-area diameter √(4A/π) of the stones
+  double min_joint = 0;                ///< m, smallest stone–stone / stone–boundary gap
+  std::size_t stone_particles = 0, mortar_particles = 0;
+  double seconds_stones = 0, seconds_packing = 0;  ///< wall-clock time of the two phases
+};
+
+/// Stones (generated, or read when specimen.stones_file is set; a relative path is taken
+/// from the case file's folder) and the packing of every stone and of the mortar.
+/// The stones and the mortar are packed in parallel (OpenMP tasks), each region with its own
+/// seed derived from run.seed: the result does not depend on the thread count.
+WallParticles generate_wall_particles(const Case& cs);
+
+/// One line for logs: stones, particles by material, fractions, time.
+std::string describe_wall(const WallParticles& w);
+
+/// Smallest mortar joint the generator leaves between stones and between a stone and the
+/// domain boundary: 3 mean mortar-particle diameters (3 (r_min + r_max)), so that about three
+/// mortar particles fit across the thinnest joint.
+double wall_min_joint(const Case& cs);
+
+}  // namespace pm2d

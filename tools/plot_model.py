@@ -1,0 +1,253 @@
+#!/usr/bin/python3
+"""Pictures of a pm2d model from an output folder's VTK files (pm2d run / pm2d generate).
+
+Usage:
+  tools/plot_model.py OUT_DIR [--step K | --last] [--what stones,material,damage] [--dpi N]
+
+Reads OUT_DIR/vtk/particles_*.vtu and OUT_DIR/vtk/contacts_*.vtu and writes, into OUT_DIR:
+  model_stones.png        particles coloured by stone id (mortar grey): the stone layout
+  model_material.png      particles coloured by material (stone / mortar)
+  model_damage_<S>.png    contacts as segments between particle centres, coloured by damage 0–1
+where <S> is the simulation step of the frame. --step K picks the frame of step K (the
+timesteps of vtk/particles.pvd) or, without a .pvd, the K-th file; --last (the default)
+picks the newest frame. Particles are drawn at their true radius in metres.
+
+The .vtu layout is the one src/io/vtk.cpp writes: VTK XML UnstructuredGrid, every DataArray
+format="appended" with an offset into <AppendedData encoding="raw">, whose data start after
+the '_' marker; each block is a byte count (header_type UInt64, or UInt32) followed by the
+raw little/big-endian values. Fields used: Points, PointData radius / material (0 stone,
+1 mortar) / stone_id (-1 mortar), Cells connectivity (Int64), CellData damage.
+Needs numpy and matplotlib (run with /usr/bin/python3).
+"""
+import argparse
+import os
+import re
+import sys
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+
+VTK_TYPES = {"Float64": "f8", "Float32": "f4", "Int64": "i8", "Int32": "i4", "UInt8": "u1",
+             "UInt32": "u4", "UInt64": "u8", "Int8": "i1"}
+
+
+def read_vtu(path):
+    """Returns {'points': (n,3), 'point': {name: array}, 'cell': {name: array}, 'cells': {...}}."""
+    with open(path, "rb") as f:
+        data = f.read()
+    marker = data.find(b"<AppendedData")
+    if marker < 0:
+        raise ValueError(f"{path}: no <AppendedData> (only appended raw VTK is supported)")
+    header = data[:marker].decode("utf-8")
+    enc = re.search(r'<AppendedData\s+encoding="([^"]+)"', data[marker:data.index(b">", marker) + 1].decode("ascii"))
+    if not enc or enc.group(1) != "raw":
+        raise ValueError(f"{path}: appended data not raw")
+    start = data.index(b"_", marker) + 1
+    order = "<" if 'byte_order="LittleEndian"' in header else ">"
+    htype = "u8" if 'header_type="UInt64"' in header else "u4"
+    hsize = np.dtype(htype).itemsize
+    out = {"point": {}, "cell": {}, "cells": {}, "points": None}
+    section = None
+    for m in re.finditer(r"<(/?)(PointData|CellData|Points|Cells)\b[^>]*>|<DataArray([^>]*)/?>", header):
+        if m.group(2):
+            section = None if m.group(1) else m.group(2)
+            continue
+        attrs = dict(re.findall(r'(\w+)="([^"]*)"', m.group(3)))
+        if attrs.get("format") != "appended":
+            raise ValueError(f"{path}: DataArray {attrs.get('Name')} not appended")
+        off = start + int(attrs["offset"])
+        nbytes = int(np.frombuffer(data, dtype=order + htype, count=1, offset=off)[0])
+        arr = np.frombuffer(data, dtype=order + VTK_TYPES[attrs["type"]],
+                            count=nbytes // np.dtype(VTK_TYPES[attrs["type"]]).itemsize,
+                            offset=off + hsize)
+        nc = int(attrs.get("NumberOfComponents", "1"))
+        if nc > 1:
+            arr = arr.reshape(-1, nc)
+        if section == "Points":
+            out["points"] = arr
+        elif section == "PointData":
+            out["point"][attrs["Name"]] = arr
+        elif section == "CellData":
+            out["cell"][attrs["Name"]] = arr
+        elif section == "Cells":
+            out["cells"][attrs["Name"]] = arr
+    return out
+
+
+def frames(vtk_dir, name):
+    """[(step, file)] of a series, from NAME.pvd when present, else the files' own order."""
+    pvd = os.path.join(vtk_dir, name + ".pvd")
+    if os.path.exists(pvd):
+        with open(pvd) as f:
+            items = re.findall(r'<DataSet\s+timestep="([^"]*)"[^>]*\sfile="([^"]*)"', f.read())
+        res = [(int(float(t)), os.path.join(vtk_dir, p)) for t, p in items]
+        res = [r for r in res if os.path.exists(r[1])]
+        if res:
+            return res
+    files = sorted(f for f in os.listdir(vtk_dir) if re.fullmatch(name + r"_\d+\.vtu", f))
+    return [(int(re.search(r"(\d+)", f).group(1)), os.path.join(vtk_dir, f)) for f in files]
+
+
+def pick(series, step, last):
+    if not series:
+        return None
+    if step is None or last:
+        return series[-1]
+    for s, f in series:
+        if s == step:
+            return (s, f)
+    by_index = [x for x in series if os.path.basename(x[1]).endswith(f"_{step:06d}.vtu")]
+    if by_index:
+        return by_index[0]
+    raise SystemExit(f"plot_model: no frame at step {step}; steps: {[s for s, _ in series]}")
+
+
+def new_axes(xy, r, width_in=5.0):
+    x0, x1 = float((xy[:, 0] - r).min()), float((xy[:, 0] + r).max())
+    y0, y1 = float((xy[:, 1] - r).min()), float((xy[:, 1] + r).max())
+    w, h = x1 - x0, y1 - y0
+    height_in = min(18.0, max(3.0, width_in * h / w))
+    fig, ax = plt.subplots(figsize=(width_in + 1.6, height_in + 0.6))
+    ax.set_aspect("equal")
+    pad = 0.01 * max(w, h)
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return fig, ax
+
+
+def discs(ax, xy, r, colors):
+    ax.add_collection(EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy", offsets=xy,
+                                        offset_transform=ax.transData, facecolors=colors,
+                                        edgecolors="none", linewidths=0))
+
+
+def stone_palette(stone, xy):
+    """A colour per stone; neighbouring stones get different hues (greedy colouring of the
+    stones' adjacency, judged from particle-centre distances between stones)."""
+    ids = np.unique(stone[stone >= 0])
+    if ids.size == 0:
+        return {}
+    cents = {i: xy[stone == i].mean(axis=0) for i in ids}
+    ext = {i: np.ptp(xy[stone == i], axis=0).max() for i in ids}
+    base = plt.get_cmap("tab20")(np.linspace(0, 1, 20))
+    order = [0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19]
+    colours = {}
+    for i in sorted(ids, key=lambda k: (cents[k][1], cents[k][0])):
+        near = [colours[j] for j in colours
+                if np.hypot(*(cents[i] - cents[j])) < 0.75 * (ext[i] + ext[j])]
+        free = [c for c in order if c not in near]
+        colours[i] = free[0] if free else order[int(i) % 20]
+    return {i: base[c] for i, c in colours.items()}
+
+
+def plot_stones(P, title, path, dpi):
+    xy, r = P["points"][:, :2], P["point"]["radius"]
+    stone = P["point"]["stone_id"].astype(int)
+    pal = stone_palette(stone, xy)
+    col = np.tile(np.array([[0.78, 0.78, 0.78, 1.0]]), (len(r), 1))
+    for i, c in pal.items():
+        col[stone == i] = c
+    fig, ax = new_axes(xy, r)
+    discs(ax, xy, r, col)
+    # stone ids at the stone centroids
+    for i in pal:
+        c = xy[stone == i].mean(axis=0)
+        ax.text(c[0], c[1], str(i), ha="center", va="center", fontsize=6, color="k")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def plot_material(P, title, path, dpi):
+    xy, r = P["points"][:, :2], P["point"]["radius"]
+    mat = P["point"]["material"].astype(int)
+    col = np.where(mat[:, None] == 0, np.array([[0.66, 0.52, 0.36, 1.0]]), np.array([[0.85, 0.85, 0.82, 1.0]]))
+    fig, ax = new_axes(xy, r)
+    discs(ax, xy, r, col)
+    ns, nm = int((mat == 0).sum()), int((mat == 1).sum())
+    ax.set_title(f"{title}\nstone particles {ns} (brown), mortar particles {nm} (grey)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def plot_damage(P, C, title, path, dpi):
+    xy = P["points"][:, :2]
+    r = P["point"]["radius"]
+    conn = C["cells"]["connectivity"].reshape(-1, 2).astype(np.int64)
+    pts = C["points"][:, :2]
+    dmg = np.clip(C["cell"]["damage"], 0.0, 1.0) if "damage" in C["cell"] else np.zeros(len(conn))
+    seg = np.stack([pts[conn[:, 0]], pts[conn[:, 1]]], axis=1)
+    fig, ax = new_axes(xy, r)
+    intact = dmg <= 0
+    ax.add_collection(LineCollection(seg[intact], colors=[(0.8, 0.8, 0.8, 1.0)], linewidths=0.15))
+    o = np.argsort(dmg[~intact], kind="stable")
+    lc = LineCollection(seg[~intact][o], cmap="inferno_r", linewidths=0.6)
+    lc.set_array(dmg[~intact][o])
+    lc.set_clim(0.0, 1.0)
+    ax.add_collection(lc)
+    cb = fig.colorbar(lc, ax=ax, fraction=0.05, pad=0.02)
+    cb.set_label("damage D")
+    cracked = int((dmg >= 1).sum())
+    ax.set_title(f"{title}\ncontacts {len(dmg)}, damaged {int((~intact).sum())}, cracked (D = 1) {cracked}",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("out_dir")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--step", type=int, default=None, help="frame of this simulation step")
+    g.add_argument("--last", action="store_true", help="newest frame (default)")
+    ap.add_argument("--what", default="stones,material,damage")
+    ap.add_argument("--dpi", type=int, default=250)
+    a = ap.parse_args(argv)
+    what = [w.strip() for w in a.what.split(",") if w.strip()]
+    bad = [w for w in what if w not in ("stones", "material", "damage")]
+    if bad:
+        ap.error(f"--what: unknown {bad} (choose from stones, material, damage)")
+    vtk = os.path.join(a.out_dir, "vtk")
+    if not os.path.isdir(vtk):
+        sys.exit(f"plot_model: {vtk} does not exist (run pm2d generate/run with output.vtk = true)")
+    pf = pick(frames(vtk, "particles"), a.step, a.last)
+    if pf is None:
+        sys.exit(f"plot_model: no particles_*.vtu in {vtk}")
+    step, pfile = pf
+    P = read_vtu(pfile)
+    name = os.path.basename(os.path.normpath(a.out_dir))
+    written = []
+    if "stones" in what:
+        n = len(np.unique(P["point"]["stone_id"][P["point"]["stone_id"] >= 0]))
+        p = os.path.join(a.out_dir, "model_stones.png")
+        plot_stones(P, f"{name}: {n} stones (mortar grey), step {step}", p, a.dpi)
+        written.append(p)
+    if "material" in what:
+        p = os.path.join(a.out_dir, "model_material.png")
+        plot_material(P, f"{name}: particles by material, step {step}", p, a.dpi)
+        written.append(p)
+    if "damage" in what:
+        cf = pick(frames(vtk, "contacts"), a.step, a.last)
+        if cf is None:
+            sys.exit(f"plot_model: no contacts_*.vtu in {vtk}")
+        C = read_vtu(cf[1])
+        p = os.path.join(a.out_dir, f"model_damage_{cf[0]}.png")
+        plot_damage(P, C, f"{name}: contact damage, step {cf[0]}", p, a.dpi)
+        written.append(p)
+    for p in written:
+        print(p)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
