@@ -18,7 +18,7 @@ const std::vector<std::string>& RunOutputs::curve_columns() {
       "step", "disp_mm", "stress_MPa", "platen_rot_rad", "cracks_tensile", "cracks_shear",
       "cracked_in_compression", "kinetic_energy_J", "unbalanced_ratio", "strain_energy_J",
       "work_J", "damping_J", "dissipated_J", "energy_error", "bottom_stress_MPa",
-      "lateral_strain", "rate_m_per_step"};
+      "lateral_strain", "rate_m_per_step", "kinetic_strain_ratio"};
   return cols;
 }
 
@@ -44,7 +44,8 @@ void RunOutputs::curve_row(const CurvePoint& p) {
   const Monitor& m = p.m;
   curve_->row({m.step, m.disp_mm, m.stress_MPa, m.platen_rot, m.cracks_tensile, m.cracks_shear,
                m.cracked_in_compression, m.kinetic, m.unbalanced_ratio, m.strain, m.work_ext,
-               m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate});
+               m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate,
+               m.kinetic_strain_ratio});
 }
 
 OutputCursors RunOutputs::cursors() const {

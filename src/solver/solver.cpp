@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "core/det_sum.hpp"
 #include "kernels/integrator.hpp"
 
 namespace pm2d {
@@ -11,6 +12,8 @@ Solver::Solver(World& w) : w_(w), lt_(make_law_table(w.cs)) {
   rate = w.cs.loading.rate;
   parallel_ = w.C.size() >= 4096;
   setup();
+  const Monitor m0 = measure();
+  energy_in0 = m0.kinetic + m0.strain;
 }
 
 // Gerschgorin stiffness bounds (MODEL.md §2.6) → masses (§1).
@@ -133,13 +136,47 @@ void Solver::walls_single() {
   top.v = {0.0, -rate};  // imposed for the next step (compression)
 }
 
+// Adaptive platen control (MODEL.md §3.3): every `adapt_every` steps the rate is lowered
+// by 20 % when the unbalanced-force ratio exceeds the target and raised by 5 % when it is
+// below half of it (a hysteresis band, so the rate does not chatter), within [rate_min,
+// rate_max]. The ratio comes from thread-count-independent sums, so adaptive runs stay
+// bitwise deterministic.
+constexpr std::uint64_t kAdaptEvery = 25;
+
+void Solver::adapt_rate_single(double ratio) {
+  const LoadingSection& L = w_.cs.loading;
+  last_ratio = ratio;
+  if (ratio > L.adaptive_target) rate = std::max(L.rate_min, rate * 0.8);
+  else if (ratio < 0.5 * L.adaptive_target) rate = std::min(L.rate_max, rate * 1.05);
+  if (w_.walls.size() > kTopPlaten) w_.walls[kTopPlaten].v = {0.0, -rate};
+}
+
+double Solver::unbalanced_ratio_omp() {
+  const ParticleStore& P = w_.P;
+  const double fres = det_sum_omp(P.size(), sum_scratch_, [&](std::size_t i) {
+    return std::sqrt(P.fx[i] * P.fx[i] + P.fy[i] * P.fy[i]);
+  });
+  const ContactStore& C = w_.C;
+  const double fcon = det_sum_omp(C.size(), sum_scratch_, [&](std::size_t i) {
+    return std::sqrt(C.Fn[i] * C.Fn[i] + C.Fs[i] * C.Fs[i]);
+  });
+  if (fcon <= 0 || P.size() == 0 || C.size() == 0) return 0.0;
+  return (fres / static_cast<double>(P.size())) / (fcon / static_cast<double>(C.size()));
+}
+
 void Solver::step() {
   wall_kinematics(w_, wk_);
+  const bool adapt = w_.cs.loading.mode == LoadingMode::Adaptive && (w_.step + 1) % kAdaptEvery == 0;
 #pragma omp parallel if (parallel_)
   {
     zero_forces_omp(w_);
     pair_forces_omp(w_, lt_, energy);
     wall_forces_omp(w_, lt_, wk_, energy);
+    if (adapt) {
+      const double r = unbalanced_ratio_omp();
+#pragma omp single
+      adapt_rate_single(r);
+    }
 #pragma omp single
     walls_single();
     integrate_omp();
@@ -175,23 +212,25 @@ Monitor Solver::measure() const {
     fres += std::sqrt(P.fx[i] * P.fx[i] + P.fy[i] * P.fy[i]);
   }
   for (const Wall& W : w_.walls) { m.kinetic += 0.5 * W.I * W.w * W.w; m.damping += W.work; }
-  auto tally = [&](const auto& C, auto dist, auto type) {
+  auto tally = [&](const auto& C, auto dist, auto type, bool pair) {
     for (std::size_t i = 0; i < C.size(); ++i) {
       const law::Params& p = lt_.params[static_cast<int>(type(i))];
       const Real kn = p.E_bar * C.A[i] / dist(i), ks = p.alpha * kn;
       m.strain += 0.5 * C.Fn[i] * C.Fn[i] / kn + 0.5 * C.Fs[i] * C.Fs[i] / ks;
       m.dissipated += C.dissipated[i];
-      fcon += std::sqrt(C.Fn[i] * C.Fn[i] + C.Fs[i] * C.Fs[i]);
+      if (pair) fcon += std::sqrt(C.Fn[i] * C.Fn[i] + C.Fs[i] * C.Fs[i]);
       if (C.crack[i] == 1) ++m.cracks_tensile;
       if (C.crack[i] == 2) ++m.cracks_shear;
       if (C.crack[i] != 0 && C.Fn[i] < 0) ++m.cracked_in_compression;
     }
   };
-  tally(w_.C, [&](std::size_t i) { return w_.C.d0[i]; }, [&](std::size_t i) { return w_.C.type[i]; });
-  tally(w_.WC, [&](std::size_t i) { return w_.WC.h0[i]; }, [&](std::size_t i) { return w_.WC.type[i]; });
-  const std::size_t nc = w_.C.size() + w_.WC.size();
-  m.unbalanced_ratio = (fcon > 0 && P.size() > 0) ? (fres / P.size()) / (fcon / nc) : 0.0;
+  tally(w_.C, [&](std::size_t i) { return w_.C.d0[i]; }, [&](std::size_t i) { return w_.C.type[i]; }, true);
+  tally(w_.WC, [&](std::size_t i) { return w_.WC.h0[i]; }, [&](std::size_t i) { return w_.WC.type[i]; }, false);
+  m.unbalanced_ratio = (fcon > 0 && P.size() > 0 && w_.C.size() > 0)
+                           ? (fres / static_cast<double>(P.size())) / (fcon / static_cast<double>(w_.C.size()))
+                           : 0.0;
   m.work_ext = work_ext;
+  m.kinetic_strain_ratio = m.strain > 0 ? m.kinetic / m.strain : 0.0;
   const double balance = m.kinetic + m.strain + m.damping + m.dissipated;
   m.energy_error = work_ext > 0 ? std::fabs(work_ext - balance) / work_ext : 0.0;
   return m;
@@ -226,6 +265,39 @@ void Solver::guard() const {
     if (!std::isfinite(w_.C.Fn[i]) || !std::isfinite(w_.C.Fs[i]))
       throw InstabilityError(fmt::format("non-finite force at step {} in contact {} (particles {}–{})",
                                          w_.step, i, w_.C.a[i], w_.C.b[i]));
+  // Energy: kinetic energy can never exceed all the energy put in (strain energy, damping
+  // and dissipation are ≥ 0). A 10 % margin and a floor cover the leap-frog's half-step
+  // kinetic energy; an unstable step grows exponentially and crosses it within a few steps.
+  double ek = 0, ek_max = 0;
+  Index worst = kNone;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const double e = 0.5 * (P.m[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]) + P.I[i] * P.w[i] * P.w[i]);
+    ek += e;
+    if (e > ek_max) { ek_max = e; worst = static_cast<Index>(i); }
+  }
+  const double input = work_ext + energy_in0;
+  if (ek > 1.1 * input + 1e-30 && worst != kNone) {
+    // The likely cause: the timestep against this particle's stiffness, or a stiffness
+    // contrast among its contacts.
+    double kmin = INFINITY, kmax = 0;
+    for (std::size_t c = 0; c < w_.C.size(); ++c) {
+      if (w_.C.a[c] != worst && w_.C.b[c] != worst) continue;
+      const law::Params& p = lt_.params[static_cast<int>(w_.C.type[c])];
+      const double kn = p.E_bar * w_.C.A[c] / w_.C.d0[c];
+      kmin = std::min(kmin, kn);
+      kmax = std::max(kmax, kn);
+    }
+    const double dt_p = std::min(integ::critical_dt(P.m[worst], P.k_t[worst]), integ::critical_dt(P.I[worst], P.k_th[worst]));
+    throw InstabilityError(fmt::format(
+        "kinetic energy {:.4g} J exceeds the energy put in ({:.4g} J) at step {}: the most "
+        "energetic entity is particle {} (stable id {}, radius {:g} m, {} , contact stiffness "
+        "{:.3g} … {:.3g} N/m, ratio {:.3g}). Likely cause: {}",
+        ek, input, w_.step, worst, P.id[worst], P.r[worst],
+        P.material[worst] == Material::Stone ? "stone" : "mortar", kmin, kmax, kmax / kmin,
+        w_.dt > dt_p ? fmt::format("the timestep Δt = {:.4g} is above this particle's critical value {:.4g}", w_.dt, dt_p)
+                     : fmt::format("the stiffness contrast of its contacts (ratio {:.3g}) with Δt = {:.4g}, critical {:.4g}",
+                                   kmax / kmin, w_.dt, dt_p)));
+  }
 }
 
 }  // namespace pm2d

@@ -25,7 +25,7 @@ struct Monitor {
   std::uint64_t step = 0;
   double disp_mm = 0, stress_MPa = 0, platen_rot = 0;
   std::uint64_t cracks_tensile = 0, cracks_shear = 0, cracked_in_compression = 0;
-  double kinetic = 0, unbalanced_ratio = 0, strain = 0;
+  double kinetic = 0, unbalanced_ratio = 0, strain = 0, kinetic_strain_ratio = 0;
   double work_ext = 0, damping = 0, dissipated = 0, energy_error = 0;
   double bottom_stress_MPa = 0;  ///< reaction of the bottom platen (equilibrium check)
   double rate = 0;               ///< current platen rate, m/step
@@ -49,8 +49,15 @@ class Solver {
   Monitor measure() const;
   StopReason check_stop() const;
 
-  /// Stability guard (MODEL.md §5); throws InstabilityError naming the step and entity.
+  /// Stability guard (MODEL.md §5); throws InstabilityError naming the step, the entity and
+  /// the likely cause: non-finite state, or kinetic energy above all the energy put in
+  /// (platen work + initial energy), which no stable explicit step can produce.
   void guard() const;
+
+  /// Unbalanced-force ratio (mean |resultant| / mean |contact force|, MODEL.md §3.3) of the
+  /// last step, by thread-count-independent sums. Called by every thread of a parallel
+  /// region or serially.
+  double unbalanced_ratio_omp();
 
   double critical_dt() const { return dt_crit_; }
   const LawTable& laws() const { return lt_; }
@@ -64,6 +71,8 @@ class Solver {
   double work_ext = 0;      ///< J, work of the imposed platen motion
   V2 prev_top_force;        ///< for the trapezoidal work increment
   bool energy = true;       ///< tally dissipation per contact (template flag of the kernels)
+  double energy_in0 = 0;    ///< kinetic + strain energy at set-up (for the guard)
+  double last_ratio = 0;    ///< unbalanced ratio at the last adaptive update
 
   /// Run the step's parallel region even for a small scene (tests of the parallel path).
   void set_parallel(bool on) { parallel_ = on; }
@@ -74,6 +83,8 @@ class Solver {
  private:
   void integrate_omp();
   void walls_single();
+  void adapt_rate_single(double ratio);
+  std::vector<double> sum_scratch_;
   World& w_;
   LawTable lt_;
   /// Small scenes run on one thread: a barrier per batch costs more than the work. The
