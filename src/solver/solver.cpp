@@ -1,5 +1,6 @@
 #include "solver/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -136,18 +137,23 @@ void Solver::walls_single() {
   top.v = {0.0, -rate};  // imposed for the next step (compression)
 }
 
-// Adaptive platen control (MODEL.md §3.3): every `adapt_every` steps the rate is lowered
-// by 20 % when the unbalanced-force ratio exceeds the target and raised by 5 % when it is
-// below half of it (a hysteresis band, so the rate does not chatter), within [rate_min,
-// rate_max]. The ratio comes from thread-count-independent sums, so adaptive runs stay
-// bitwise deterministic.
-constexpr std::uint64_t kAdaptEvery = 25;
+// Adaptive platen control (MODEL.md §3.3). Every kAdaptEvery steps the unbalanced-force
+// ratio r is smoothed (exponential average over ≈ 4 updates, so one noisy reading does not
+// steer) and the rate is scaled by (target / r̄)^½, limited to −10 % … +2 % per update:
+// quick to slow down when the assembly falls out of equilibrium, slow to speed up, so the
+// rate never bursts while damage is developing (a burst followed by a hold damages more than
+// a steady path and lowers the peak). The first kAdaptStart steps are the platen's start-up
+// transient and are not used. The ratio comes from thread-count-independent sums, so
+// adaptive runs stay bitwise deterministic.
+constexpr std::uint64_t kAdaptEvery = 25, kAdaptStart = 500;
 
 void Solver::adapt_rate_single(double ratio) {
   const LoadingSection& L = w_.cs.loading;
+  ratio_avg = ratio_avg > 0 ? 0.75 * ratio_avg + 0.25 * ratio : ratio;
   last_ratio = ratio;
-  if (ratio > L.adaptive_target) rate = std::max(L.rate_min, rate * 0.8);
-  else if (ratio < 0.5 * L.adaptive_target) rate = std::min(L.rate_max, rate * 1.05);
+  if (w_.step < kAdaptStart || ratio_avg <= 0) return;
+  const double f = std::clamp(std::sqrt(L.adaptive_target / ratio_avg), 0.90, 1.02);
+  rate = std::clamp(rate * f, L.rate_min, L.rate_max);
   if (w_.walls.size() > kTopPlaten) w_.walls[kTopPlaten].v = {0.0, -rate};
 }
 

@@ -73,6 +73,7 @@ class Solver {
   bool energy = true;       ///< tally dissipation per contact (template flag of the kernels)
   double energy_in0 = 0;    ///< kinetic + strain energy at set-up (for the guard)
   double last_ratio = 0;    ///< unbalanced ratio at the last adaptive update
+  double ratio_avg = 0;     ///< its exponential average (adaptive control state)
 
   /// Run the step's parallel region even for a small scene (tests of the parallel path).
   void set_parallel(bool on) { parallel_ = on; }
