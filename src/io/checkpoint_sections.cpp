@@ -1,0 +1,238 @@
+// The sections of a checkpoint, one writer/reader pair per module (registry: the table at
+// the end). Readers check what the crc cannot: that indices point inside their stores and
+// that batches tile their store, so a file from a buggy writer is rejected, not run.
+#include "io/checkpoint_sections.hpp"
+
+#include <fmt/format.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "io/atomic_file.hpp"
+#include "io/case_file.hpp"
+
+namespace pm2d {
+namespace {
+
+// --- case: the resolved case as text (what case.resolved.toml holds) ---------------------
+
+void write_case(World& w, const RunState&, ByteWriter& out) {
+  out.str(resolved_toml(w.cs));
+  out.str(w.cs.source_file);
+  out.str(w.cs.run.name);  // load_case would default an empty name to the file stem
+}
+
+void read_case(World& w, RunState&, ByteReader& in) {
+  const std::string text = in.str(), source = in.str(), name = in.str();
+  // load_case reads files only: go through a private temporary file (outside the run folder).
+  std::string tmpl = (std::filesystem::temp_directory_path() / "pm2d-case-XXXXXX.toml").string();
+  const int fd = ::mkstemps(tmpl.data(), 5);
+  if (fd < 0) in.fail("cannot create a temporary file to parse the case");
+  ::close(fd);
+  try {
+    write_file_atomic(tmpl, text);
+    w.cs = load_case(tmpl);
+  } catch (const std::exception& e) {
+    std::filesystem::remove(tmpl);
+    in.fail(fmt::format("the stored case does not load: {}", e.what()));
+  }
+  std::filesystem::remove(tmpl);
+  w.cs.source_file = source;
+  w.cs.run.name = name;
+}
+
+// --- run: step counter, Δt, clocks, completion ------------------------------------------
+
+void write_run(World& w, const RunState& st, ByteWriter& out) {
+  out.put<std::uint64_t>(w.step);
+  out.put<double>(w.dt);
+  out.put<double>(st.wall_seconds);
+  out.put<double>(st.step_seconds);
+  out.put<std::uint8_t>(st.completed ? 1 : 0);
+}
+
+void read_run(World& w, RunState& st, ByteReader& in) {
+  w.step = in.get<std::uint64_t>();
+  w.dt = in.get<double>();
+  st.wall_seconds = in.get<double>();
+  st.step_seconds = in.get<double>();
+  const auto c = in.get<std::uint8_t>();
+  if (c > 1) in.fail("invalid completion flag");
+  st.completed = c == 1;
+}
+
+// --- assembly: statistics, module list, face particle lists ----------------------------
+
+void write_assembly(World& w, const RunState&, ByteWriter& out) {
+  static_assert(std::is_trivially_copyable_v<AssemblyStats>);
+  out.put<std::uint32_t>(sizeof(AssemblyStats));
+  out.put(w.stats);
+  out.put<std::uint64_t>(w.modules.size());
+  for (const std::string& m : w.modules) out.str(m);
+  out.vec(w.face_left);
+  out.vec(w.face_right);
+  out.put<std::uint64_t>(w.side_edges.size());
+  for (const BoundaryEdge& e : w.side_edges) {  // field by field: BoundaryEdge has padding
+    out.put(e.p); out.put(e.side); out.put(e.s0); out.put(e.s1);
+  }
+}
+
+void read_assembly(World& w, RunState&, ByteReader& in) {
+  if (in.get<std::uint32_t>() != sizeof(AssemblyStats)) in.fail("assembly statistics of another layout");
+  w.stats = in.get<AssemblyStats>();
+  const std::uint64_t n = in.count(8);
+  for (std::uint64_t i = 0; i < n; ++i) w.modules.push_back(in.str());
+  w.face_left = in.vec<Index>();
+  w.face_right = in.vec<Index>();
+  w.side_edges.resize(in.count(21));
+  for (BoundaryEdge& e : w.side_edges) {
+    e.p = in.get<Index>(); e.side = in.get<Side>(); e.s0 = in.get<double>(); e.s1 = in.get<double>();
+  }
+}
+
+// --- batches (shared by the contact stores) ----------------------------------------------
+
+void write_batches(const std::vector<Batch>& b, ByteWriter& out) {
+  out.put<std::uint64_t>(b.size());
+  for (const Batch& x : b) {  // field by field: Batch has padding bytes
+    out.put(x.begin);
+    out.put(x.end);
+    out.put(x.key);
+    out.put(x.colour);
+  }
+}
+
+std::vector<Batch> read_batches(ByteReader& in, std::size_t items) {
+  std::vector<Batch> b(in.count(11));
+  Index next = 0;
+  for (Batch& x : b) {
+    x.begin = in.get<Index>();
+    x.end = in.get<Index>();
+    x.key = in.get<std::uint8_t>();
+    x.colour = in.get<std::int16_t>();
+    if (x.begin != next || x.end < x.begin) in.fail("batches do not tile the store");
+    next = x.end;
+  }
+  if (static_cast<std::size_t>(next) != items) in.fail("batches do not cover the store");
+  return b;
+}
+
+template <class V>
+void check_indices(ByteReader& in, const V& col, std::size_t n, const char* what) {
+  for (const auto i : col)
+    if (i < 0 || static_cast<std::size_t>(i) >= n) in.fail(fmt::format("{} index {} out of range [0, {})", what, i, n));
+}
+
+// --- particles, contacts, walls, wall contacts -----------------------------------------
+
+void write_particles(World& w, const RunState&, ByteWriter& out) { write_columns(w.P, out); }
+void read_particles(World& w, RunState&, ByteReader& in) { read_columns(w.P, in); }
+
+void write_contacts(World& w, const RunState&, ByteWriter& out) {
+  write_columns(w.C, out);
+  write_batches(w.C.batches, out);
+}
+void read_contacts(World& w, RunState&, ByteReader& in) {
+  read_columns(w.C, in);
+  check_indices(in, w.C.a, w.P.size(), "particle");
+  check_indices(in, w.C.b, w.P.size(), "particle");
+  w.C.batches = read_batches(in, w.C.size());
+}
+
+// Wall is not a field-table store: its members are listed here by hand.
+// tests/system/test_checkpoint.cpp (LayoutGuards) fails when sizeof(Wall) changes, so a new
+// member is not silently lost from the restart state.
+
+void write_walls(World& w, const RunState&, ByteWriter& out) {
+  out.put<std::uint64_t>(w.walls.size());
+  for (const Wall& W : w.walls) {
+    out.str(W.name);
+    out.put(W.X); out.put(W.X0); out.put(W.n0); out.put(W.phi); out.put(W.v); out.put(W.w);
+    out.put<std::uint8_t>(W.moves); out.put<std::uint8_t>(W.rot_free);
+    out.put(W.k_th); out.put(W.I); out.put(W.inv_I); out.put(W.F); out.put(W.M); out.put(W.work);
+  }
+}
+void read_walls(World& w, RunState&, ByteReader& in) {
+  w.walls.resize(in.count(100));
+  for (Wall& W : w.walls) {
+    W.name = in.str();
+    W.X = in.get<V2>(); W.X0 = in.get<V2>(); W.n0 = in.get<V2>(); W.phi = in.get<Real>();
+    W.v = in.get<V2>(); W.w = in.get<Real>();
+    W.moves = in.get<std::uint8_t>() != 0; W.rot_free = in.get<std::uint8_t>() != 0;
+    W.k_th = in.get<Real>(); W.I = in.get<Real>(); W.inv_I = in.get<Real>();
+    W.F = in.get<V2>(); W.M = in.get<Real>(); W.work = in.get<Real>();
+  }
+}
+
+void write_wall_contacts(World& w, const RunState&, ByteWriter& out) {
+  write_columns(w.WC, out);
+  write_batches(w.WC.batches, out);
+}
+void read_wall_contacts(World& w, RunState&, ByteReader& in) {
+  read_columns(w.WC, in);
+  check_indices(in, w.WC.p, w.P.size(), "particle");
+  for (const auto k : w.WC.wall)
+    if (k >= w.walls.size()) in.fail(fmt::format("wall index {} out of range [0, {})", k, w.walls.size()));
+  w.WC.batches = read_batches(in, w.WC.size());
+}
+
+// --- solver loading control, monitors, output cursors -----------------------------------
+
+void write_solver(World&, const RunState& st, ByteWriter& out) {
+  const SolverState& s = st.solver;
+  out.put(s.rate); out.put(s.peak_stress); out.put(s.disp_at_peak); out.put(s.work_ext);
+  out.put(s.prev_top_force); out.put<std::uint8_t>(s.energy);
+  out.put(s.energy_in0); out.put(s.last_ratio);
+}
+void read_solver(World&, RunState& st, ByteReader& in) {
+  SolverState& s = st.solver;
+  s.rate = in.get<double>(); s.peak_stress = in.get<double>(); s.disp_at_peak = in.get<double>();
+  s.work_ext = in.get<double>(); s.prev_top_force = in.get<V2>(); s.energy = in.get<std::uint8_t>() != 0;
+  s.energy_in0 = in.get<double>(); s.last_ratio = in.get<double>();
+}
+
+// CurvePoint is plain numbers (8-byte fields, no padding): stored whole, with its size, so a
+// new monitor field is carried automatically and a layout change is detected.
+static_assert(std::is_trivially_copyable_v<CurvePoint>);
+void write_monitors(World&, const RunState& st, ByteWriter& out) {
+  out.put<std::uint32_t>(sizeof(CurvePoint));
+  out.vec(st.curve);
+}
+void read_monitors(World&, RunState& st, ByteReader& in) {
+  if (in.get<std::uint32_t>() != sizeof(CurvePoint)) in.fail("curve points of another layout");
+  st.curve = in.vec<CurvePoint>();
+}
+
+void write_outputs(World&, const RunState& st, ByteWriter& out) {
+  out.put(st.out.curve_rows); out.put(st.out.vtk_frames); out.put(st.out.vtk_last_step);
+}
+void read_outputs(World&, RunState& st, ByteReader& in) {
+  st.out.curve_rows = in.get<std::uint64_t>();
+  st.out.vtk_frames = in.get<std::int64_t>();
+  st.out.vtk_last_step = in.get<std::uint64_t>();
+  if (st.out.curve_rows > st.curve.size()) in.fail("more curve rows than checkpointed curve points");
+  if (st.out.vtk_frames < 0) in.fail("negative VTK frame count");
+}
+
+// The registry. Order = file order; "case" first (every reader may use World::cs).
+// Future modules (frame nodes/elements, bar links, plates) add one line each here, with a
+// `present` predicate such as [](const World& w) { return w.frame != nullptr; }.
+constexpr CheckpointSectionDef kSections[] = {
+    {"case", write_case, read_case, nullptr},
+    {"run", write_run, read_run, nullptr},
+    {"assembly", write_assembly, read_assembly, nullptr},
+    {"particles", write_particles, read_particles, nullptr},
+    {"contacts", write_contacts, read_contacts, nullptr},
+    {"walls", write_walls, read_walls, nullptr},
+    {"wall_contacts", write_wall_contacts, read_wall_contacts, nullptr},
+    {"solver", write_solver, read_solver, nullptr},
+    {"monitors", write_monitors, read_monitors, nullptr},
+    {"outputs", write_outputs, read_outputs, nullptr},
+};
+
+}  // namespace
+
+std::span<const CheckpointSectionDef> checkpoint_sections() { return kSections; }
+
+}  // namespace pm2d
