@@ -2,6 +2,8 @@
 //   pm2d run CASE.toml [--out DIR] [--threads N] [--set key=value]...
 //   pm2d info CASE.toml [--set key=value]...
 //   pm2d generate CASE.toml --out DIR [--set key=value]...
+//   pm2d resume DIR [--threads N] [--quiet]
+//   pm2d inspect-checkpoint FILE
 // Exit codes: 0 completed, 1 failed (bad input, instability), 2 usage, 3 interrupted.
 #include <CLI/CLI.hpp>
 #include <filesystem>
@@ -27,6 +29,20 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a case key: --set loading.max_disp=0.004");
   run->add_flag("--quiet", quiet, "no progress output");
 
+  std::uint64_t stop_after = 0;
+  run->add_option("--stop-after-step", stop_after, "testing: act as if SIGTERM arrived during step N")->group("");
+
+  std::string resume_dir;
+  auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
+  resume->add_option("dir", resume_dir, "output folder of the run")->required();
+  resume->add_option("--threads", threads, "OpenMP threads (default: case run.threads, else all cores)")->check(CLI::Range(1, 4096));
+  resume->add_flag("--quiet", quiet, "no progress output");
+  resume->add_option("--stop-after-step", stop_after, "testing: act as if SIGTERM arrived during step N")->group("");
+
+  std::string ckpt_file;
+  auto* inspect = app.add_subcommand("inspect-checkpoint", "print a checkpoint's header and sections, verify its checksums");
+  inspect->add_option("file", ckpt_file, "checkpoint file")->required();
+
   auto* info = app.add_subcommand("info", "model size, modules assembled, stiffness bounds, estimated steps");
   info->add_option("case", case_path, "case file (TOML)")->required();
   info->add_option("--set", sets, "override a case key");
@@ -46,11 +62,21 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*inspect) return inspect_checkpoint_file(ckpt_file);
+    if (*resume) {
+      RunOptions opt;
+      opt.threads = threads;
+      opt.quiet = quiet;
+      opt.stop_after_step = stop_after;
+      install_signal_handlers();
+      return resume_case(resume_dir, opt);
+    }
     Case cs = load_case(case_path, sets);
     RunOptions opt;
     opt.out_dir = out_dir.empty() ? (std::filesystem::path("out") / cs.run.name).string() : out_dir;
     opt.threads = threads;
     opt.quiet = quiet;
+    opt.stop_after_step = stop_after;
     if (*info) {
       std::cout << info_case(cs);
       return kExitCompleted;

@@ -14,6 +14,7 @@
 #include "driver/outputs.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/json.hpp"
 #include "scene/assemble.hpp"
 #include "solver/solver.hpp"
@@ -85,26 +86,100 @@ void install_signal_handlers() {
 }
 bool stop_requested() { return g_signal.load() != 0; }
 
-int run_case(const Case& cs, const RunOptions& opt) {
+namespace {
+
+std::string shell_quote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=+:,@") == std::string::npos)
+    return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string resume_command(const std::string& dir) {
+  return "pm2d resume " + shell_quote(fs::absolute(dir).lexically_normal().string());
+}
+
+/// Writes checkpoints when due (every N steps, every T minutes, on request) and keeps the
+/// newest K. A failed write (disk full, permissions) is a warning: the previous checkpoint
+/// is still valid, and losing the computation that can still complete would be worse than
+/// a longer replay after a later crash. The failures are reported in summary.json.
+class Checkpointer {
+ public:
+  Checkpointer(std::string dir, const CheckpointSection& cfg, bool quiet)
+      : dir_(std::move(dir)), cfg_(cfg), quiet_(quiet) {}
+
+  bool due(std::uint64_t step) const {
+    if (cfg_.every_steps > 0 && step % cfg_.every_steps == 0) return true;
+    return cfg_.every_minutes > 0 && seconds_since(last_) >= 60.0 * cfg_.every_minutes;
+  }
+
+  /// True when the checkpoint was written.
+  bool write(World& w, const RunState& st) {
+    last_ = Clock::now();
+    const std::string path = checkpoint_path(dir_, w.step);
+    try {
+      const auto t0 = Clock::now();
+      fs::create_directories(fs::path(path).parent_path());
+      write_checkpoint(path, w, st);
+      prune_checkpoints(dir_, cfg_.keep);
+      last_path_ = path;
+      if (!quiet_ && !isatty(STDERR_FILENO))
+        fmt::print(stderr, "pm2d: checkpoint {} ({:.1f} MB, {:.0f} ms)\n", path,
+                   static_cast<double>(fs::file_size(path)) / 1e6, seconds_since(t0) * 1e3);
+      return true;
+    } catch (const std::exception& e) {
+      ++failures_;
+      last_error_ = e.what();
+      fmt::print(stderr, "\npm2d: warning: checkpoint at step {} failed ({}); {}; the run continues\n", w.step,
+                 e.what(), last_path_.empty() ? "there is no earlier checkpoint" : "the previous one, " + last_path_ + ", is still valid");
+      return false;
+    }
+  }
+  void set_last(std::string p) { last_path_ = std::move(p); }
+  const std::string& last_path() const { return last_path_; }
+  int failures() const { return failures_; }
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  std::string dir_;
+  CheckpointSection cfg_;
+  bool quiet_;
+  Clock::time_point last_ = Clock::now();
+  std::string last_path_, last_error_;
+  int failures_ = 0;
+};
+
+/// The step loop shared by `run` and `resume`. PREV holds the clocks of earlier sessions.
+int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOptions& opt, const RunState& prev,
+          std::string last_checkpoint) {
+  const Case& cs = w.cs;
   const auto t_wall = Clock::now();
-  set_threads(cs, opt);
-  fs::create_directories(opt.out_dir);
-  write_file_atomic((fs::path(opt.out_dir) / "case.resolved.toml").string(), resolved_toml(cs));
-
-  World w = assemble(cs);
-  Solver s(w);
-  RunOutputs out(opt.out_dir, w);
-  CurveRecorder rec(w);
-  out.vtk_state(w, s);
-
   Progress prog(opt.quiet, max_disp(cs));
+  prog.set_step0(w.step);
+  Checkpointer ck(opt.out_dir, cs.checkpoint, opt.quiet);
+  ck.set_last(std::move(last_checkpoint));
   double step_seconds = 0;
+  auto state = [&](bool completed) {
+    RunState st;
+    st.solver = {s.rate, s.peak_stress, s.disp_at_peak, s.work_ext, s.prev_top_force, s.energy, s.energy_in0, s.last_ratio};
+    st.curve = rec.points();
+    st.out = out.cursors();
+    st.wall_seconds = prev.wall_seconds + seconds_since(t_wall);
+    st.step_seconds = prev.step_seconds + step_seconds;
+    st.completed = completed;
+    return st;
+  };
   std::string status = "completed", message;
   int code = kExitCompleted;
+  bool unstable = false;
   const std::uint64_t every = std::max<std::uint64_t>(1, cs.output.every_steps);
   const std::uint64_t guard_every = std::max<std::uint64_t>(1, cs.solver.guard_every_steps);
   try {
-    for (;;) {
+    // A resumed run whose stop condition already holds (e.g. run.max_steps reached by an
+    // interrupted final step) takes no further step.
+    bool stop_now = w.step > 0 && s.check_stop() != StopReason::None;
+    while (!stop_now) {
       const auto t0 = Clock::now();
       s.step();
       step_seconds += seconds_since(t0);
@@ -114,27 +189,153 @@ int run_case(const Case& cs, const RunOptions& opt) {
       if (cs.output.vtk_every_steps > 0 && w.step % cs.output.vtk_every_steps == 0) out.vtk_state(w, s);
       prog.update(s, step_seconds);
       if (stop != StopReason::None) break;
-      if (stop_requested()) {
-        out.curve_row(rec.record(s));
-        status = "interrupted";
-        code = kExitInterrupted;
-        message = fmt::format("interrupted by signal {} at step {}", g_signal.load(), w.step);
+      const bool asked = opt.stop_after_step > 0 && w.step >= opt.stop_after_step;
+      if (stop_requested() || asked) {
+        // Checkpoint first: its cursors exclude the extra row and frame written below for
+        // the user, which a resume therefore drops again.
+        const bool saved = ck.write(w, state(false));
+        const std::string why = asked ? fmt::format("stopped after step {} (--stop-after-step)", w.step)
+                                      : fmt::format("interrupted by signal {} at step {}", g_signal.load(), w.step);
+        if (rec.points().empty() || rec.points().back().m.step != w.step) out.curve_row(rec.record(s));
+        if (saved) {
+          status = "interrupted";
+          code = kExitInterrupted;
+          message = fmt::format("{}; checkpoint {} written; resume with: {}", why, ck.last_path(), resume_command(opt.out_dir));
+        } else {
+          status = "failed";
+          code = kExitFailed;
+          message = fmt::format("{}; the checkpoint could not be written ({}); {}", why, ck.last_error(),
+                                ck.last_path().empty() ? "there is no checkpoint to resume from"
+                                                       : "resume with: " + resume_command(opt.out_dir) +
+                                                             " continues from the older " + ck.last_path());
+        }
         break;
       }
+      if (ck.due(w.step)) ck.write(w, state(false));
     }
   } catch (const InstabilityError& e) {
     status = "failed";
     code = kExitFailed;
     message = e.what();
+    unstable = true;  // no checkpoint, no final frame of a diverged state
   }
   prog.update(s, step_seconds, true);
   prog.done();
-  if (code != kExitFailed) out.vtk_state(w, s);
-  out.summary(w, s, rec, status, message, seconds_since(t_wall), step_seconds, omp_get_max_threads());
+  if (!unstable) out.vtk_state(w, s);
+  if (code == kExitCompleted) ck.write(w, state(true));
+  if (ck.failures() > 0 && code == kExitCompleted)
+    message = fmt::format("warning: {} checkpoint write(s) failed, the last with: {}", ck.failures(), ck.last_error());
+  const RunState fin = state(code == kExitCompleted);
+  out.summary(w, s, rec, status, message, fin.wall_seconds, fin.step_seconds, omp_get_max_threads());
   if (code == kExitFailed) fmt::print(stderr, "pm2d: run failed: {}\n", message);
-  else if (code == kExitInterrupted) fmt::print(stderr, "pm2d: {}; results so far are in {}\n", message, opt.out_dir);
+  else if (code == kExitInterrupted) fmt::print(stderr, "pm2d: {}\n", message);
   else if (!opt.quiet) fmt::print(stderr, "pm2d: completed {} steps; results in {}\n", w.step, opt.out_dir);
   return code;
+}
+
+}  // namespace
+
+int run_case(const Case& cs, const RunOptions& opt) {
+  set_threads(cs, opt);
+  fs::create_directories(opt.out_dir);
+  // A new run replaces an earlier one in the same folder: its appending outputs (curve.csv,
+  // the .pvd series) and its checkpoints must not be continued or resumed by mistake.
+  {
+    std::error_code ec;
+    fs::remove(fs::path(opt.out_dir) / "curve.csv", ec);
+    for (const char* series : {"particles", "contacts", "platens"})
+      fs::remove(fs::path(opt.out_dir) / "vtk" / (std::string(series) + ".pvd"), ec);
+    for (const auto& [step, path] : list_checkpoints(opt.out_dir)) fs::remove(path, ec);
+  }
+  write_file_atomic((fs::path(opt.out_dir) / "case.resolved.toml").string(), resolved_toml(cs));
+
+  World w = assemble(cs);
+  Solver s(w);
+  RunOutputs out(opt.out_dir, w);
+  CurveRecorder rec(w);
+  out.vtk_state(w, s);
+  return drive(w, s, out, rec, opt, RunState{}, "");
+}
+
+int resume_case(const std::string& dir, const RunOptions& opt_in) {
+  RunOptions opt = opt_in;
+  opt.out_dir = dir;
+  const std::string resolved = (fs::path(dir) / "case.resolved.toml").string();
+  if (!fs::exists(resolved))
+    throw InputError(fmt::format("{} is not a pm2d run folder (no case.resolved.toml)", dir));
+  const Case ref = load_case(resolved);
+  const auto all = list_checkpoints(dir);
+  if (all.empty())
+    throw InputError(fmt::format("no checkpoint in {}/checkpoints: nothing to resume (checkpoint.every_steps "
+                                 "and checkpoint.every_minutes set how often a run writes one)", dir));
+
+  // Newest valid checkpoint; each rejected one is named with its reason. Nothing in DIR is
+  // changed until one has been accepted.
+  World w;
+  RunState st;
+  std::string used;
+  std::vector<std::string> rejected;
+  for (const auto& [step, path] : all) {
+    try {
+      World cand;
+      RunState cst;
+      load_checkpoint(path, cand, cst);
+      const auto diff = diff_cases(cand.cs, ref);
+      if (!diff.empty())
+        throw CheckpointError(fmt::format("checkpoint '{}' belongs to another case: {} differ(s) from {}", path,
+                                          fmt::join(diff, ", "), resolved));
+      w = std::move(cand);
+      st = std::move(cst);
+      used = path;
+      break;
+    } catch (const CheckpointError& e) {
+      fmt::print(stderr, "pm2d: rejected: {}\n", e.what());
+      rejected.push_back(path);
+    }
+  }
+  if (used.empty())
+    throw InputError(fmt::format("no valid checkpoint in {}/checkpoints ({} rejected, see above); nothing was changed",
+                                 dir, rejected.size()));
+  if (!rejected.empty())
+    fmt::print(stderr, "pm2d: falling back to the previous valid checkpoint {} (step {})\n", used, w.step);
+  if (st.completed) {
+    if (!opt.quiet) fmt::print(stderr, "pm2d: the run in {} already completed at step {}; nothing to resume\n", dir, w.step);
+    return kExitCompleted;
+  }
+  // Rejected files leave the rotation (renamed, kept for inspection): a newer broken file
+  // must not count as one of the K newest and push valid ones out.
+  for (const std::string& r : rejected) {
+    std::error_code ec;
+    fs::rename(r, r + ".rejected", ec);
+  }
+
+  set_threads(w.cs, opt);
+  // Solver::setup recomputes masses and wall inertias; the wall inertia depends on the
+  // current positions, so it would differ from the uninterrupted run's. Put the stored
+  // World back after construction: the resumed state is exactly the checkpointed one.
+  World stored = w;
+  Solver s(w);
+  w = std::move(stored);
+  s.rate = st.solver.rate;
+  s.peak_stress = st.solver.peak_stress;
+  s.disp_at_peak = st.solver.disp_at_peak;
+  s.work_ext = st.solver.work_ext;
+  s.prev_top_force = st.solver.prev_top_force;
+  s.energy = st.solver.energy;
+  s.energy_in0 = st.solver.energy_in0;
+  s.last_ratio = st.solver.last_ratio;
+  RunOutputs out(dir, w);
+  out.resume(st.out, st.curve);
+  CurveRecorder rec(w);
+  rec.restore(st.curve);
+  if (!opt.quiet) fmt::print(stderr, "pm2d: resuming {} from step {} ({})\n", dir, w.step, used);
+  return drive(w, s, out, rec, opt, st, used);
+}
+
+int inspect_checkpoint_file(const std::string& path) {
+  const CheckpointInfo info = inspect_checkpoint(path);
+  fmt::print("{}", info.text);
+  return info.valid ? kExitCompleted : kExitFailed;
 }
 
 int generate_case(const Case& cs, const RunOptions& opt) {
