@@ -1,0 +1,405 @@
+// Checkpoint and restart (STYLE.md lessons 3 and 9): a run split by a checkpoint — stopped
+// at a step, killed by SIGTERM, or "crashed" after the checkpoint — and resumed in a fresh
+// process, at another thread count, ends in the state of the uninterrupted run (same
+// state_hash) with byte-identical curve.csv and VTK series. Bad checkpoints are rejected
+// with a message saying what is wrong, leave the World untouched, and resume falls back to
+// the previous valid one; a failing write leaves the previous checkpoint valid.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "driver/measure.hpp"
+#include "io/checkpoint.hpp"
+#include "support.hpp"
+
+using namespace pm2d;
+using namespace pm2d::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRoot = fs::temp_directory_path() / fmt::format("pm2d-ckpt-test-{}", ::getpid());
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+void spit(const fs::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << s;
+}
+
+/// Starts pm2d ARGS with stdout+stderr into LOG and extra environment ENV; returns the pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(PM2D_BINARY));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(PM2D_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+int wait_code(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+int run_pm2d(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {
+  return wait_code(spawn(args, log, env));
+}
+
+/// The case of these tests: tiny specimen loaded fast enough to crack within 1200 steps,
+/// curve every 50 steps, VTK every 300, checkpoints every 300 steps.
+std::vector<std::string> case_args(const fs::path& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a = {"run", case_path("quick/tiny.toml"), "--out", out.string(), "--quiet",
+                                "--set", "loading.rate=1e-6", "--set", "loading.max_disp=0.004",
+                                "--set", "run.max_steps=1200", "--set", "output.every_steps=50",
+                                "--set", "output.vtk=true", "--set", "output.vtk_every_steps=300",
+                                "--set", "checkpoint.every_steps=300", "--set", "checkpoint.keep=10"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+std::string summary_key(const fs::path& dir, const std::string& key) {
+  const std::string s = slurp(dir / "summary.json");
+  std::smatch m;
+  if (!std::regex_search(s, m, std::regex("\"" + key + "\"\\s*:\\s*\"?([^\",}\\n]*)\"?"))) return "";
+  return m[1];
+}
+
+/// Everything a resumed run must reproduce: final hash, curve, VTK series and last frame.
+struct Outcome {
+  std::string hash, curve, pvd, last_frame;
+};
+Outcome outcome(const fs::path& dir) {
+  return {summary_key(dir, "state_hash"), slurp(dir / "curve.csv"), slurp(dir / "vtk" / "particles.pvd"),
+          slurp(dir / "vtk" / "particles_000004.vtu")};
+}
+void expect_same(const Outcome& a, const Outcome& b) {
+  EXPECT_FALSE(a.hash.empty());
+  EXPECT_EQ(a.hash, b.hash);
+  EXPECT_TRUE(a.curve == b.curve) << "curve.csv differs:\n--- uninterrupted\n" << a.curve << "--- resumed\n" << b.curve;
+  EXPECT_EQ(a.pvd, b.pvd);
+  EXPECT_FALSE(a.last_frame.empty());
+  EXPECT_TRUE(a.last_frame == b.last_frame) << "last VTK frame differs";
+}
+
+/// Every file of DIR with its content (to show that a failed resume changed nothing).
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) m[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return m;
+}
+
+class Checkpoint : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kRoot);
+    fs::create_directories(kRoot);
+    ref_dir_ = kRoot / "reference";
+    ASSERT_EQ(run_pm2d(case_args(ref_dir_), kRoot / "reference.log"), 0) << slurp(kRoot / "reference.log");
+    ref_ = outcome(ref_dir_);
+    // An interrupted run (checkpoints at 300 and 600, stopped after 600): copied by tests.
+    stopped_dir_ = kRoot / "stopped";
+    ASSERT_EQ(run_pm2d(case_args(stopped_dir_, {"--stop-after-step", "600"}), kRoot / "stopped.log"), 3)
+        << slurp(kRoot / "stopped.log");
+  }
+  static void TearDownTestSuite() { fs::remove_all(kRoot); }
+
+  /// A fresh copy of the interrupted run.
+  static fs::path stopped_copy(const std::string& name) {
+    const fs::path d = kRoot / name;
+    fs::remove_all(d);
+    fs::copy(stopped_dir_, d, fs::copy_options::recursive);
+    return d;
+  }
+  static fs::path ckpt(const fs::path& dir, std::uint64_t step) { return checkpoint_path(dir.string(), step); }
+
+  static inline fs::path ref_dir_, stopped_dir_;
+  static inline Outcome ref_;
+};
+
+Case tiny_case() {
+  Case cs = load_case(case_path("quick/tiny.toml"));
+  cs.loading.rate = 1e-6;
+  return cs;
+}
+
+}  // namespace
+
+TEST(CheckpointLayout, Guards) {
+  // Not field-table stores, so their members are listed by hand in checkpoint_sections.cpp
+  // and run.cpp: a changed size means a member to add there (then update the number here).
+  EXPECT_EQ(sizeof(Wall), 176u) << "Wall changed: add the new member to write_walls/read_walls";
+  EXPECT_EQ(sizeof(World) - sizeof(Case), 1544u)
+      << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
+  EXPECT_EQ(sizeof(Solver), 608u)
+      << "Solver changed: if the new member is run state, add it to SolverState (io/checkpoint.hpp)";
+}
+
+TEST(CheckpointFormat, RoundTripRestoresTheExactState) {
+  Threads t(1);
+  World w = assemble(tiny_case());
+  Solver s(w);
+  for (int i = 0; i < 300; ++i) s.step();
+  RunState st;
+  st.solver.rate = s.rate;
+  st.solver.peak_stress = s.peak_stress;
+  CurveRecorder rec(w);
+  rec.record(s);
+  st.curve = rec.points();
+  st.out.curve_rows = 1;
+  const std::string bytes = encode_checkpoint(w, st);
+  World r;
+  RunState rs;
+  decode_checkpoint(bytes, "memory", r, rs);
+  EXPECT_EQ(state_hash(r), state_hash(w));
+  EXPECT_EQ(r.step, 300u);
+  EXPECT_EQ(rs.solver.peak_stress, s.peak_stress);
+  ASSERT_EQ(rs.curve.size(), 1u);
+  EXPECT_EQ(rs.curve[0].m.stress_MPa, st.curve[0].m.stress_MPa);
+  EXPECT_TRUE(diff_cases(r.cs, w.cs).empty());
+  EXPECT_EQ(encode_checkpoint(r, rs), bytes) << "encoding is a function of the state";
+}
+
+TEST(CheckpointFormat, BadFilesAreRejectedAndLeaveTheWorldUntouched) {
+  Threads t(1);
+  World w = assemble(tiny_case());
+  Solver s(w);
+  for (int i = 0; i < 100; ++i) s.step();
+  const std::string good = encode_checkpoint(w, RunState{});
+  // The reader's target: another state, whose hash must survive every rejection.
+  World target = assemble(tiny_case());
+  RunState tst;
+  tst.solver.rate = 42;
+  const std::string before = state_hash(target);
+
+  auto patch_u32 = [](std::string b, std::size_t off, std::uint32_t v) {
+    std::memcpy(b.data() + off, &v, 4);
+    return b;
+  };
+  std::string other_version = patch_u32(good, 8, 2);
+  {  // a well-formed file of another version: valid header checksum, other version number
+    const std::uint32_t c = static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(other_version.data()), 32));
+    other_version = patch_u32(other_version, 32, c);
+  }
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  std::string bad_magic = good;
+  bad_magic[0] = 'X';
+  const struct {
+    const char* what;
+    std::string bytes;
+    const char* message;
+  } cases[] = {
+      {"truncated to half", good.substr(0, good.size() / 2), "truncated"},
+      {"truncated by one byte", good.substr(0, good.size() - 1), "truncated"},
+      {"header only", good.substr(0, 36), "truncated"},
+      {"empty", "", "not a pm2d checkpoint"},
+      {"flipped byte", flipped, "checksum mismatch"},
+      {"other format version", other_version, "format version 2, this pm2d reads version 1"},
+      {"bad magic", bad_magic, "not a pm2d checkpoint"},
+      {"trailing garbage", good + "xyz", "unexpected bytes after the last section"},
+  };
+  for (const auto& c : cases) {
+    try {
+      decode_checkpoint(c.bytes, "f.pm2d", target, tst);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << c.what << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("f.pm2d"), std::string::npos) << "names the file: " << e.what();
+    }
+    EXPECT_EQ(state_hash(target), before) << c.what;
+    EXPECT_EQ(tst.solver.rate, 42) << c.what;
+  }
+  // Every single-byte corruption of the header and of the first section headers is caught.
+  for (std::size_t i = 0; i < 200; ++i) {
+    std::string b = good;
+    b[i] ^= 0x01;
+    EXPECT_THROW(decode_checkpoint(b, "f", target, tst), CheckpointError) << "byte " << i;
+  }
+  EXPECT_EQ(state_hash(target), before);
+}
+
+TEST_F(Checkpoint, InterruptedRunWroteCheckpointsAndTheResumeCommand) {
+  EXPECT_TRUE(fs::exists(ckpt(stopped_dir_, 300)));
+  EXPECT_TRUE(fs::exists(ckpt(stopped_dir_, 600)));
+  EXPECT_EQ(summary_key(stopped_dir_, "status"), "interrupted");
+  const std::string log = slurp(kRoot / "stopped.log");
+  EXPECT_NE(log.find("resume with: pm2d resume " + fs::absolute(stopped_dir_).string()), std::string::npos) << log;
+  // The uninterrupted run keeps the newest `keep`; its last checkpoint marks completion.
+  EXPECT_TRUE(fs::exists(ckpt(ref_dir_, 1200)));
+  EXPECT_EQ(run_pm2d({"resume", ref_dir_.string(), "--quiet"}, kRoot / "done.log"), 0);
+  EXPECT_EQ(summary_key(ref_dir_, "state_hash"), ref_.hash);
+}
+
+TEST_F(Checkpoint, SplitRunResumedAtOneAndTwoThreadsEqualsUninterrupted) {
+  for (const char* threads : {"1", "2"}) {
+    const fs::path d = stopped_copy(std::string("split-t") + threads);
+    ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", threads, "--quiet"}, d.string() + ".log"), 0)
+        << slurp(d.string() + ".log");
+    EXPECT_EQ(summary_key(d, "status"), "completed");
+    expect_same(ref_, outcome(d));
+  }
+}
+
+TEST_F(Checkpoint, ResumeAfterACrashDropsRowsAndFramesWrittenAfterTheCheckpoint) {
+  // The uninterrupted run, as if it had crashed just before its last checkpoints: curve.csv
+  // and the VTK series already hold rows and frames past the newest remaining checkpoint.
+  const fs::path d = kRoot / "crashed";
+  fs::copy(ref_dir_, d, fs::copy_options::recursive);
+  fs::remove(ckpt(d, 1200));
+  fs::remove(ckpt(d, 900));
+  fs::remove(d / "summary.json");
+  ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", "2", "--quiet"}, kRoot / "crashed.log"), 0)
+      << slurp(kRoot / "crashed.log");
+  expect_same(ref_, outcome(d));
+}
+
+TEST_F(Checkpoint, SigtermWritesACheckpointThatResumesToTheSameState) {
+  // A longer run (fine steps), killed once it has written its first curve rows.
+  const fs::path d = kRoot / "sigterm", r = kRoot / "sigterm-ref";
+  const std::vector<std::string> slow = {"--set", "loading.rate=2e-8", "--set", "run.max_steps=40000",
+                                         "--set", "output.every_steps=2000", "--set", "output.vtk=false",
+                                         "--set", "checkpoint.every_steps=0"};
+  const pid_t pid = spawn(case_args(d, slow), kRoot / "sigterm.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::count(std::istreambuf_iterator<char>(*std::make_unique<std::ifstream>(d / "curve.csv")),
+                    std::istreambuf_iterator<char>(), '\n') < 2 &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGTERM);
+  const int code = wait_code(pid);
+  const std::string log = slurp(kRoot / "sigterm.log");
+  ASSERT_EQ(code, 3) << "the run ended before the signal arrived? " << log;
+  EXPECT_NE(log.find("interrupted by signal 15"), std::string::npos) << log;
+  EXPECT_NE(log.find("pm2d resume " + fs::absolute(d).string()), std::string::npos) << log;
+  EXPECT_EQ(summary_key(d, "status"), "interrupted");
+  ASSERT_FALSE(list_checkpoints(d.string()).empty());
+  ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", "2", "--quiet"}, kRoot / "sigterm-resume.log"), 0)
+      << slurp(kRoot / "sigterm-resume.log");
+  ASSERT_EQ(run_pm2d(case_args(r, slow), kRoot / "sigterm-ref.log"), 0);
+  EXPECT_EQ(summary_key(d, "state_hash"), summary_key(r, "state_hash"));
+  EXPECT_EQ(slurp(d / "curve.csv"), slurp(r / "curve.csv"));
+}
+
+TEST_F(Checkpoint, CorruptNewestCheckpointFallsBackToThePreviousOne) {
+  const fs::path d = stopped_copy("fallback");
+  std::string b = slurp(ckpt(d, 600));
+  b[b.size() / 3] ^= 0x40;
+  spit(ckpt(d, 600), b);
+  ASSERT_EQ(run_pm2d({"resume", d.string(), "--quiet"}, kRoot / "fallback.log"), 0) << slurp(kRoot / "fallback.log");
+  const std::string log = slurp(kRoot / "fallback.log");
+  EXPECT_NE(log.find("checksum mismatch"), std::string::npos) << log;
+  EXPECT_NE(log.find("falling back to the previous valid checkpoint"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(ckpt(d, 600).string() + ".rejected"));
+  expect_same(ref_, outcome(d));
+}
+
+TEST_F(Checkpoint, NoValidCheckpointChangesNothing) {
+  const fs::path d = stopped_copy("allbad");
+  spit(ckpt(d, 600), slurp(ckpt(d, 600)).substr(0, 1000));  // truncated
+  spit(ckpt(d, 300), slurp(ckpt(d, 300)).substr(0, 20));
+  const auto before = snapshot(d);
+  EXPECT_EQ(run_pm2d({"resume", d.string(), "--quiet"}, kRoot / "allbad.log"), 1);
+  const std::string log = slurp(kRoot / "allbad.log");
+  EXPECT_NE(log.find("truncated"), std::string::npos) << log;
+  EXPECT_NE(log.find("no valid checkpoint"), std::string::npos) << log;
+  EXPECT_TRUE(snapshot(d) == before) << "a failed resume changed the run folder";
+}
+
+TEST_F(Checkpoint, CheckpointOfAnotherCaseIsRefusedNamingTheKeys) {
+  const fs::path d = stopped_copy("othercase");
+  std::string toml = slurp(d / "case.resolved.toml");
+  toml = std::regex_replace(toml, std::regex("\nseed = 7  #"), "\nseed = 8  #");
+  toml = std::regex_replace(toml, std::regex("\ndamping = [0-9.e-]+"), "\ndamping = 0.5");
+  spit(d / "case.resolved.toml", toml);
+  const auto before = snapshot(d);
+  EXPECT_EQ(run_pm2d({"resume", d.string(), "--quiet"}, kRoot / "othercase.log"), 1);
+  const std::string log = slurp(kRoot / "othercase.log");
+  EXPECT_NE(log.find("belongs to another case"), std::string::npos) << log;
+  EXPECT_NE(log.find("run.seed"), std::string::npos) << log;
+  EXPECT_NE(log.find("solver.damping"), std::string::npos) << log;
+  EXPECT_TRUE(snapshot(d) == before);
+}
+
+TEST_F(Checkpoint, FailingWritesKeepThePreviousCheckpointAndAreReported) {
+  // Writes from the 2nd on fail as on a full disk (ENOSPC half-way through the file).
+  const std::vector<std::string> fault = {"PM2D_TEST_CHECKPOINT_FAIL_FROM=2"};
+  const fs::path d = kRoot / "diskfull";
+  ASSERT_EQ(run_pm2d(case_args(d), kRoot / "diskfull.log", fault), 0) << slurp(kRoot / "diskfull.log");
+  const std::string log = slurp(kRoot / "diskfull.log");
+  EXPECT_NE(log.find("warning: checkpoint at step 600 failed"), std::string::npos) << log;
+  EXPECT_NE(log.find("No space left on device"), std::string::npos) << log;
+  EXPECT_EQ(summary_key(d, "status"), "completed");
+  EXPECT_NE(slurp(d / "summary.json").find("checkpoint write(s) failed"), std::string::npos);
+  EXPECT_EQ(summary_key(d, "state_hash"), ref_.hash) << "a failed write does not disturb the run";
+  const auto left = list_checkpoints(d.string());
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0].first, 300u);
+  for (const auto& e : fs::directory_iterator(d / "checkpoints"))
+    EXPECT_EQ(e.path().filename().string().rfind(".ckpt", 0), std::string::npos) << "temp file left: " << e.path();
+  // ... and it resumes from that one to the same end.
+  fs::remove(d / "summary.json");
+  ASSERT_EQ(run_pm2d({"resume", d.string(), "--quiet"}, kRoot / "diskfull-resume.log"), 0);
+  expect_same(ref_, outcome(d));
+
+  // Interrupted and the checkpoint cannot be written: not "interrupted (checkpoint written)".
+  const fs::path e = kRoot / "diskfull-stop";
+  EXPECT_EQ(run_pm2d(case_args(e, {"--stop-after-step", "600"}), kRoot / "diskfull-stop.log", fault), 1);
+  EXPECT_NE(slurp(kRoot / "diskfull-stop.log").find("could not be written"), std::string::npos);
+}
+
+TEST_F(Checkpoint, KeepsTheNewestK) {
+  const fs::path d = kRoot / "keep";
+  ASSERT_EQ(run_pm2d(case_args(d, {"--set", "checkpoint.keep=2", "--set", "output.vtk=false"}), kRoot / "keep.log"), 0);
+  const auto left = list_checkpoints(d.string());
+  ASSERT_EQ(left.size(), 2u);
+  EXPECT_EQ(left[0].first, 1200u);
+  EXPECT_EQ(left[1].first, 900u);
+  EXPECT_EQ(fs::path(left[0].second).filename().string(), "ckpt-000000001200.pm2d");
+}
+
+TEST_F(Checkpoint, InspectToolVerifiesChecksums) {
+  const std::string tool = std::string(PM2D_SOURCE_DIR) + "/tools/inspect-checkpoint";
+  const std::string env = std::string("PM2D_BINARY=") + PM2D_BINARY;
+  auto run_tool = [&](const fs::path& f, const fs::path& log) {
+    return std::system(fmt::format("{} {} '{}' > '{}' 2>&1", env, tool, f.string(), log.string()).c_str());
+  };
+  EXPECT_EQ(run_tool(ckpt(stopped_dir_, 600), kRoot / "inspect.log"), 0);
+  const std::string out = slurp(kRoot / "inspect.log");
+  for (const char* s : {"PM2DCKPT version 1", "step      600", "particles", "contacts", "wall_contacts",
+                        "monitors", "result    valid"})
+    EXPECT_NE(out.find(s), std::string::npos) << s << " in\n" << out;
+  const fs::path bad = kRoot / "bad.pm2d";
+  std::string b = slurp(ckpt(stopped_dir_, 600));
+  b[b.size() - 10] ^= 1;
+  spit(bad, b);
+  EXPECT_NE(run_tool(bad, kRoot / "inspect-bad.log"), 0);
+  EXPECT_NE(slurp(kRoot / "inspect-bad.log").find("MISMATCH"), std::string::npos) << slurp(kRoot / "inspect-bad.log");
+}
