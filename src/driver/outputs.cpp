@@ -189,6 +189,7 @@ void RunOutputs::generation_summary(World& w) {
   model_keys(j, w);
   j.set("stones", w.stats.stones);
   j.set("stone_area_fraction", w.stats.stone_area_fraction);
+  j.set("mean_stone_size_m", w.stats.mean_stone_size);
   j.object("packing_fraction").set("stone", w.stats.packing_fraction_stone).set("mortar", w.stats.packing_fraction_mortar);
   j.set("generation_seconds", w.stats.generation_seconds);
   j.set("colours", w.stats.colours);

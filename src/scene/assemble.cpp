@@ -7,6 +7,7 @@
 #include "core/hash.hpp"
 #include "generate/laguerre.hpp"
 #include "generate/packing.hpp"
+#include "generate/wall.hpp"
 #include "particles/ordering.hpp"
 
 namespace pm2d {
@@ -108,21 +109,39 @@ World assemble(const Case& cs) {
   World w;
   w.cs = cs;
   const SpecimenSection& s = cs.specimen;
-  if (s.kind != SpecimenKind::Rectangle)
-    throw InputError(fmt::format("{}: specimen.kind = \"wall\" is not available in this build yet", cs.source_file));
-
-  PackingParams pp;
-  pp.r_min = s.radius_min;
-  pp.r_max = s.radius_max;
-  pp.seed = cs.run.seed;
-  PackingStats ps;
-  Discs discs = pack_region(Region::rectangle(0, 0, s.width, s.height), pp, &ps);
-  const std::vector<Index> order = morton_order(discs.x, discs.y);
-  for (Index k : order) {
-    w.P.add(discs.x[k], discs.y[k], discs.r[k], s.material, kNone);
+  // Particles: one region (rectangle) or stones + mortar (wall, MODEL.md §3.1); all are
+  // Morton-ordered together so that a batch streams through memory whatever the material.
+  Discs discs;
+  std::vector<Material> mat;
+  std::vector<Index> stone;
+  if (s.kind == SpecimenKind::Rectangle) {
+    PackingParams pp;
+    pp.r_min = s.radius_min;
+    pp.r_max = s.radius_max;
+    pp.seed = cs.run.seed;
+    PackingStats ps;
+    discs = pack_region(Region::rectangle(0, 0, s.width, s.height), pp, &ps);
+    mat.assign(discs.size(), s.material);
+    stone.assign(discs.size(), kNone);
+    if (s.material == Material::Stone) { w.stats.stone_particles = discs.size(); w.stats.packing_fraction_stone = ps.packing_fraction; }
+    else { w.stats.mortar_particles = discs.size(); w.stats.packing_fraction_mortar = ps.packing_fraction; }
+  } else {
+    WallParticles wp = generate_wall_particles(cs);
+    discs = std::move(wp.discs);
+    mat = std::move(wp.material);
+    stone = std::move(wp.stone);
+    w.stats.stones = wp.stones.size();
+    w.stats.stone_area_fraction = wp.stone_area_fraction;
+    w.stats.packing_fraction_stone = wp.packing_fraction_stone;
+    w.stats.packing_fraction_mortar = wp.packing_fraction_mortar;
+    w.stats.mean_stone_size = wp.mean_stone_size;
+    w.stats.stone_particles = wp.stone_particles;
+    w.stats.mortar_particles = wp.mortar_particles;
+    w.stones.reserve(wp.stones.size());
+    for (const Stone& st : wp.stones) w.stones.push_back(st.polygon);
   }
-  if (s.material == Material::Stone) { w.stats.stone_particles = w.P.size(); w.stats.packing_fraction_stone = ps.packing_fraction; }
-  else { w.stats.mortar_particles = w.P.size(); w.stats.packing_fraction_mortar = ps.packing_fraction; }
+  const std::vector<Index> order = morton_order(discs.x, discs.y);
+  for (Index k : order) w.P.add(discs.x[k], discs.y[k], discs.r[k], mat[k], stone[k]);
 
   const LaguerreResult lag = laguerre_contacts(w.P.x, w.P.y, w.P.r, 0, 0, s.width, s.height);
   add_pair_contacts(w, lag);

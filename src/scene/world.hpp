@@ -16,6 +16,7 @@ namespace pm2d {
 struct AssemblyStats {
   std::size_t stones = 0;
   double stone_area_fraction = 0;
+  double mean_stone_size = 0;
   double packing_fraction_stone = 0, packing_fraction_mortar = 0;
   double generation_seconds = 0;
   std::size_t contacts_by_type[kContactTypes] = {};
@@ -40,6 +41,8 @@ struct World {
   std::vector<Index> face_left, face_right;
   /// The Laguerre cells' boundary pieces on the left and right faces (end plates, §4.4).
   std::vector<BoundaryEdge> side_edges;
+  /// Stone outlines of a wall (counter-clockwise polygons, m), for output and pictures.
+  std::vector<std::vector<V2>> stones;
 };
 
 }  // namespace pm2d
