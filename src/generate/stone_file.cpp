@@ -124,10 +124,15 @@ std::vector<Stone> read_stones_file(const std::string& path, double width, doubl
     while (p.size() > 1 && norm(p.back() - p.front()) <= eps) p.pop_back();
     if (p.size() < 3)
       throw InputError(fmt::format("{}: {} distinct vertices; a stone needs at least 3", who, p.size()));
-    const double a = stones::signed_area(p);
-    if (std::abs(a) <= 1e-12 * width * height)
-      throw InputError(fmt::format("{}: the polygon has zero area", who));
+    // Collinear vertices: a polygon of zero area (also not simple, but say what is wrong).
+    std::size_t far = 0;
+    for (std::size_t k = 1; k < p.size(); ++k)
+      if (norm(p[k] - p[0]) > norm(p[far] - p[0])) far = k;
+    double thick = 0;
+    for (const V2& v : p) thick = std::max(thick, std::abs(cross(v - p[0], p[far] - p[0])) / norm(p[far] - p[0]));
+    if (thick <= eps) throw InputError(fmt::format("{}: the polygon has zero area (its vertices are collinear)", who));
     if (!stones::is_simple(p)) throw InputError(fmt::format("{}: the polygon intersects itself", who));
+    const double a = stones::signed_area(p);
     if (a < 0) std::reverse(p.begin(), p.end());
     double x0 = p[0].x, x1 = p[0].x;
     for (const V2& v : p) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);

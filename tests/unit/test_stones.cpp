@@ -1,0 +1,292 @@
+// Wall stones (MODEL.md §3.1 step 1): generated layout (area fraction, no overlap, inside
+// the domain and off the platens, two leaves, through-stones, determinism), the CGAL polygon
+// helpers, and the stones-file reader with every kind of bad file.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <filesystem>
+#include <fstream>
+
+#include "generate/stones.hpp"
+#include "generate/wall.hpp"
+#include "support.hpp"
+
+using namespace pm2d;
+
+namespace {
+
+Case quick() { return load_case(pm2d::testing::case_path("quick/wall-quick.toml")); }
+Case urm() { return load_case(pm2d::testing::case_path("walls/urm.toml")); }
+
+double total_area(const std::vector<Stone>& st) {
+  double a = 0;
+  for (const Stone& s : st) a += stones::signed_area(s.polygon);
+  return a;
+}
+
+void expect_valid_layout(const Case& cs, const std::vector<Stone>& st) {
+  const double W = cs.specimen.width, H = cs.specimen.height, g = wall_min_joint(cs);
+  ASSERT_FALSE(st.empty());
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const auto& p = st[i].polygon;
+    ASSERT_GE(p.size(), 3u);
+    EXPECT_GT(stones::signed_area(p), 0) << "stone " << i << " not counter-clockwise";
+    EXPECT_TRUE(stones::is_simple(p)) << "stone " << i;
+    for (const V2& v : p) {
+      // inside the domain with a whole joint of cover, so off the platens
+      EXPECT_GE(v.x, g * (1 - 1e-9)) << "stone " << i;
+      EXPECT_LE(v.x, W - g * (1 - 1e-9)) << "stone " << i;
+      EXPECT_GE(v.y, g * (1 - 1e-9)) << "stone " << i << " touches the bottom platen";
+      EXPECT_LE(v.y, H - g * (1 - 1e-9)) << "stone " << i << " touches the top platen";
+    }
+    for (std::size_t j = i + 1; j < st.size(); ++j) {
+      EXPECT_EQ(stones::overlap_area(p, st[j].polygon), 0.0) << "stones " << i << ", " << j;
+      EXPECT_GE(stones::outline_distance(p, st[j].polygon), g * (1 - 1e-9)) << "joint " << i << "–" << j;
+    }
+  }
+}
+
+/// Through-stones: one per height, spanning the width, centred near h H; the others lie in
+/// one leaf each.
+void expect_leaves_and_through(const Case& cs, const std::vector<Stone>& st) {
+  const double W = cs.specimen.width, H = cs.specimen.height, d = cs.specimen.stone_size_mean;
+  const double g = wall_min_joint(cs);
+  std::vector<double> through_y;
+  int left = 0, right = 0;
+  for (const Stone& s : st) {
+    double x0 = 1e9, x1 = -1e9;
+    for (const V2& v : s.polygon) x0 = std::fmin(x0, v.x), x1 = std::fmax(x1, v.x);
+    const V2 c = stones::centroid(s.polygon);
+    if (s.through) {
+      EXPECT_LE(x0, 2.5 * g);  // reaches both faces (a joint of cover plus the outline)
+      EXPECT_GE(x1, W - 2.5 * g);
+      through_y.push_back(c.y);
+    } else {
+      EXPECT_LT(x1 - x0, 0.75 * W) << "a leaf stone spans the wall";
+      (c.x < 0.5 * W ? left : right) += 1;
+    }
+  }
+  const auto& hs = cs.specimen.through_stone_heights_rel;
+  ASSERT_EQ(through_y.size(), hs.size());
+  std::sort(through_y.begin(), through_y.end());
+  for (std::size_t k = 0; k < hs.size(); ++k) EXPECT_NEAR(through_y[k], hs[k] * H, 0.15 * d);
+  EXPECT_GE(left, 3);
+  EXPECT_GE(right, 3);
+}
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("not an InputError: ") + e.what();
+  }
+  return "no error";
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "pm2d_test_stones";
+  std::filesystem::create_directories(dir);
+  const auto p = dir / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+}  // namespace
+
+TEST(StoneGeometry, PowerCellsTileTheClipPolygon) {
+  const std::vector<V2> clip{{0, 0}, {1, 0}, {1, 2}, {0, 2}};
+  const std::vector<V2> seeds{{0.2, 0.3}, {0.8, 0.4}, {0.5, 1.0}, {0.3, 1.7}, {0.7, 1.6}};
+  const std::vector<double> w{0.0, 0.02, -0.01, 0.0, 0.03};
+  const auto cells = stones::power_cells(seeds, w, clip);
+  double a = 0;
+  for (const auto& c : cells) {
+    ASSERT_GE(c.v.size(), 3u);
+    a += stones::signed_area(c.v);
+  }
+  EXPECT_NEAR(a, 2.0, 1e-12);
+  // A point belongs to the cell of least power distance.
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const V2 c = stones::centroid(cells[i].v);
+    double best = 1e9;
+    std::size_t arg = 0;
+    for (std::size_t j = 0; j < seeds.size(); ++j) {
+      const double p = dot(c - seeds[j], c - seeds[j]) - w[j];
+      if (p < best) best = p, arg = j;
+    }
+    EXPECT_EQ(arg, i);
+  }
+}
+
+TEST(StoneGeometry, SimpleAndOverlap) {
+  const std::vector<V2> sq{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const std::vector<V2> bow{{0, 0}, {1, 1}, {1, 0}, {0, 1}};
+  EXPECT_TRUE(stones::is_simple(sq));
+  EXPECT_FALSE(stones::is_simple(bow));
+  const std::vector<V2> touching{{1, 0}, {2, 0}, {2, 1}, {1, 1}};
+  const std::vector<V2> half{{0.5, 0}, {1.5, 0}, {1.5, 1}, {0.5, 1}};
+  EXPECT_EQ(stones::overlap_area(sq, touching), 0.0);
+  EXPECT_DOUBLE_EQ(stones::overlap_area(sq, half), 0.5);
+  std::vector<V2> cw(sq.rbegin(), sq.rend());
+  EXPECT_DOUBLE_EQ(stones::overlap_area(cw, half), 0.5);
+}
+
+TEST(GeneratedStones, FullWallLayout) {
+  const Case cs = urm();
+  const auto st = generate_stones(cs);
+  const double A = cs.specimen.width * cs.specimen.height;
+  EXPECT_NEAR(total_area(st) / A, cs.specimen.stone_area_fraction, 2e-3);
+  expect_valid_layout(cs, st);
+  expect_leaves_and_through(cs, st);
+  double size = 0;
+  for (const Stone& s : st) size += std::sqrt(4 * stones::signed_area(s.polygon) / M_PI);
+  size /= static_cast<double>(st.size());
+  EXPECT_NEAR(size, cs.specimen.stone_size_mean, 0.15 * cs.specimen.stone_size_mean);
+  EXPECT_GE(st.size(), 10u);
+  EXPECT_LE(st.size(), 30u);
+}
+
+TEST(GeneratedStones, QuickWallLayout) {
+  const Case cs = quick();
+  const auto st = generate_stones(cs);
+  EXPECT_NEAR(total_area(st) / (cs.specimen.width * cs.specimen.height), cs.specimen.stone_area_fraction, 2e-3);
+  expect_valid_layout(cs, st);
+  expect_leaves_and_through(cs, st);
+}
+
+TEST(GeneratedStones, OtherSeedsAndFractions) {
+  for (std::uint64_t seed : {2u, 3u, 17u}) {
+    Case cs = urm();
+    cs.run.seed = seed;
+    const auto st = generate_stones(cs);
+    EXPECT_NEAR(total_area(st) / 0.48, 0.75, 2e-3) << "seed " << seed;
+    expect_valid_layout(cs, st);
+    expect_leaves_and_through(cs, st);
+  }
+  Case cs = urm();
+  cs.specimen.stone_area_fraction = 0.65;
+  EXPECT_NEAR(total_area(generate_stones(cs)) / 0.48, 0.65, 2e-3);
+}
+
+TEST(GeneratedStones, UnreachableFractionKeepsThinnestJoints) {
+  Case cs = urm();
+  cs.specimen.stone_area_fraction = 0.95;
+  const auto st = generate_stones(cs);
+  const double f = total_area(st) / 0.48;
+  EXPECT_LT(f, 0.95);
+  EXPECT_GT(f, 0.75);
+  expect_valid_layout(cs, st);
+}
+
+TEST(GeneratedStones, Deterministic) {
+  Case cs = urm();
+  const auto a = generate_stones(cs), b = generate_stones(cs);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].polygon.size(), b[i].polygon.size());
+    EXPECT_EQ(a[i].through, b[i].through);
+    for (std::size_t k = 0; k < a[i].polygon.size(); ++k) {
+      EXPECT_EQ(a[i].polygon[k].x, b[i].polygon[k].x);
+      EXPECT_EQ(a[i].polygon[k].y, b[i].polygon[k].y);
+    }
+  }
+  cs.run.seed = 2;
+  const auto c = generate_stones(cs);
+  bool differ = c.size() != a.size();
+  for (std::size_t i = 0; !differ && i < a.size(); ++i)
+    differ = c[i].polygon.size() != a[i].polygon.size() || c[i].polygon[0].x != a[i].polygon[0].x;
+  EXPECT_TRUE(differ);
+}
+
+TEST(GeneratedStones, NoThroughStones) {
+  Case cs = urm();
+  cs.specimen.through_stone_heights_rel.clear();
+  const auto st = generate_stones(cs);
+  for (const Stone& s : st) EXPECT_FALSE(s.through);
+  expect_valid_layout(cs, st);
+}
+
+TEST(GeneratedStones, BadKeysAreInputErrors) {
+  Case cs = urm();
+  cs.specimen.through_stone_heights_rel = {0.5, 0.52};
+  EXPECT_NE(message_of([&] { generate_stones(cs); }).find("through_stone_heights_rel"), std::string::npos);
+  cs = urm();
+  cs.specimen.stone_size_mean = 0.01;
+  EXPECT_NE(message_of([&] { generate_stones(cs); }).find("stone_size_mean"), std::string::npos);
+}
+
+// ---- stones file ----
+
+TEST(StonesFile, ReadsAGoodFile) {
+  const std::string p = write_file("good.csv",
+                                   "# two stones and a through-stone\n"
+                                   "stone_id,x,y\n"
+                                   "1,0.01,0.01\n1,0.15,0.01\n1,0.15,0.15\n1,0.01,0.15\n1,0.01,0.01\n"
+                                   "\n"
+                                   "7, 0.2, 0.02\n7, 0.2, 0.16\n7, 0.35, 0.16\n7, 0.35, 0.02\n7, 0.2, 0.02\n"
+                                   "3,0.01,0.2\n3,0.39,0.2\n3,0.39,0.3\n3,0.01,0.3\n3,0.01,0.2\n");
+  const auto st = read_stones_file(p, 0.4, 1.2);
+  ASSERT_EQ(st.size(), 3u);
+  EXPECT_EQ(st[0].polygon.size(), 4u);  // closing vertex dropped
+  EXPECT_NEAR(stones::signed_area(st[0].polygon), 0.14 * 0.14, 1e-15);
+  EXPECT_GT(stones::signed_area(st[1].polygon), 0);  // clockwise input stored CCW
+  EXPECT_FALSE(st[0].through);
+  EXPECT_FALSE(st[1].through);
+  EXPECT_TRUE(st[2].through);
+}
+
+TEST(StonesFile, TouchingStonesAreAccepted) {
+  const std::string p = write_file("touch.csv",
+                                   "1,0,0\n1,0.1,0\n1,0.1,0.1\n1,0,0.1\n1,0,0\n"
+                                   "2,0.1,0\n2,0.2,0\n2,0.2,0.1\n2,0.1,0.1\n2,0.1,0\n");
+  EXPECT_EQ(read_stones_file(p, 0.4, 1.2).size(), 2u);
+}
+
+struct BadFile {
+  const char* name;
+  const char* text;
+  std::vector<const char*> expect;  // substrings of the message
+};
+
+class StonesFileBad : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(StonesFileBad, RejectedWithLineStoneAndReason) {
+  const BadFile& b = GetParam();
+  const std::string p = write_file(std::string(b.name) + ".csv", b.text);
+  const std::string msg = message_of([&] { read_stones_file(p, 0.4, 1.2); });
+  EXPECT_NE(msg.find(p), std::string::npos) << msg;
+  for (const char* s : b.expect) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' not in: " << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, StonesFileBad,
+    ::testing::Values(
+        BadFile{"unparsable", "1,0.01,0.01\n1,0.1,abc\n", {":2:", "cannot read", "stone_id,x,y"}},
+        BadFile{"columns", "1,0.01,0.01,5\n", {":1:", "cannot read"}},
+        BadFile{"open", "1,0.01,0.01\n1,0.1,0.01\n1,0.1,0.1\n1,0.01,0.1\n", {"stone 1", "lines 1–4", "not closed"}},
+        BadFile{"few", "# c\n4,0.01,0.01\n4,0.1,0.01\n4,0.01,0.01\n", {"stone 4", "lines 2–4", "2 distinct vertices", "at least 3"}},
+        BadFile{"selfx", "1,0.01,0.01\n1,0.1,0.1\n1,0.1,0.01\n1,0.01,0.1\n1,0.01,0.01\n", {"stone 1", "intersects itself"}},
+        BadFile{"outside", "1,0.01,0.01\n1,0.5,0.01\n1,0.3,0.1\n1,0.01,0.01\n", {":2:", "stone 1", "outside the domain"}},
+        BadFile{"below", "2,0.01,-0.01\n", {":1:", "stone 2", "outside the domain"}},
+        BadFile{"overlap",
+                "1,0.01,0.01\n1,0.1,0.01\n1,0.1,0.1\n1,0.01,0.1\n1,0.01,0.01\n"
+                "2,0.05,0.05\n2,0.15,0.05\n2,0.15,0.15\n2,0.05,0.15\n2,0.05,0.05\n",
+                {"stones 1 (lines 1–5) and 2 (lines 6–10) overlap"}},
+        BadFile{"contained",
+                "1,0.01,0.01\n1,0.3,0.01\n1,0.3,0.3\n1,0.01,0.3\n1,0.01,0.01\n"
+                "2,0.05,0.05\n2,0.1,0.05\n2,0.1,0.1\n2,0.05,0.05\n",
+                {"stones 1", "and 2", "overlap"}},
+        BadFile{"flat", "1,0.01,0.01\n1,0.1,0.01\n1,0.2,0.01\n1,0.01,0.01\n", {"stone 1", "zero area"}},
+        BadFile{"split", "1,0.01,0.01\n1,0.1,0.01\n2,0.2,0.2\n1,0.1,0.1\n", {":4:", "stone 1 reappears", "lines 1–2"}},
+        BadFile{"empty", "# nothing\n\n", {"no stones"}}),
+    [](const ::testing::TestParamInfo<BadFile>& i) { return std::string(i.param.name); });
+
+TEST(StonesFile, MissingFile) {
+  const std::string msg = message_of([] { read_stones_file("/nonexistent/stones.csv", 0.4, 1.2); });
+  EXPECT_NE(msg.find("/nonexistent/stones.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("cannot open"), std::string::npos) << msg;
+}
