@@ -30,13 +30,19 @@ void wall_kinematics(const World& w, std::vector<WallKin>& out) {
 
 namespace {
 
+// `barrier` is false for a batch followed by another batch of the same colour: batches of one
+// colour never share a particle whatever their type, so only the colour's last batch needs
+// the barrier (one per colour instead of one per batch).
 template <law::Variant V, bool E>
-void pair_batch(World& w, const law::Params& prm, const Batch& bt) {
+void pair_batch(World& w, const law::Params& prm, const Batch& bt, bool barrier) {
   if (bt.serial()) {
 #pragma omp single
     for (Index i = bt.begin; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
-  } else {
+  } else if (barrier) {
 #pragma omp for schedule(static)
+    for (Index i = bt.begin; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
+  } else {
+#pragma omp for schedule(static) nowait
     for (Index i = bt.begin; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
   }
 }
@@ -62,9 +68,12 @@ void zero_forces_omp(World& w) {
 }
 
 void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
-  for (const Batch& bt : w.C.batches) {
+  const std::vector<Batch>& B = w.C.batches;
+  for (std::size_t k = 0; k < B.size(); ++k) {
+    const Batch& bt = B[k];
+    const bool barrier = k + 1 == B.size() || B[k + 1].colour != bt.colour || bt.serial();
     with_variant(lt.variant[bt.key], energy, [&](auto vtag, auto etag) {
-      pair_batch<decltype(vtag)::value, decltype(etag)::value>(w, lt.params[bt.key], bt);
+      pair_batch<decltype(vtag)::value, decltype(etag)::value>(w, lt.params[bt.key], bt, barrier);
     });
   }
 }
