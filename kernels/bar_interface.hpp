@@ -94,6 +94,7 @@ struct BarInterfaceForces {
   Real m_i = 0, m_j = 0;
   Real xi = 0;  ///< projection parameter used (after clamping)
   V2 x_cl{};    ///< interface point
+  Real Fa_trial = 0;  ///< axial force before the bond cap (slip work of the plateau)
 };
 
 /// One increment of the interface springs (MODEL.md §4.3). ni, nj: element nodes
@@ -124,12 +125,14 @@ inline BarInterfaceForces bar_interface_step(const BarInterfaceParams& prm, cons
   const Real dth = (bar_w - p.w) * dt;
 
   h.F_t += prm.k_t * dxt;
-  h.F_a = std::clamp(h.F_a + prm.k_a * dxa, -prm.Fa_max, prm.Fa_max);
+  const Real Fa_trial = h.F_a + prm.k_a * dxa;
+  h.F_a = std::clamp(Fa_trial, -prm.Fa_max, prm.Fa_max);
   h.M += prm.k_r * dth;
 
   BarInterfaceForces f;
   f.xi = xi;
   f.x_cl = x_cl;
+  f.Fa_trial = Fa_trial;
   const V2 F = h.F_a * t + h.F_t * n;
   f.f_p = F;
   f.m_p = cross(x_cl - p.x, F) + h.M;

@@ -6,25 +6,91 @@
 // How the step calls it (src/solver/solver.cpp), inside the step's OpenMP parallel region:
 //   single   sync_plates        plate walls take their end node's position/velocity/rotation
 //            … pair and wall-contact batches (particles) …
-//   all      forces_omp         zero node forces; element batches (even / odd: no shared
-//                               node); link batch (one link per particle → parallel over
-//                               links writing particles, node shares stored per link);
-//                               node gather (parallel over nodes, links in fixed order)
+//   all      forces_omp         link loop (one link per particle → parallel over links
+//                               writing particles, node shares stored per link); node
+//                               gather (parallel over nodes, links in CSR order; it ASSIGNS
+//                               the node sums, so no separate zeroing pass); element
+//                               batches even then odd (no shared node within a batch)
 //   single   plate_reactions    after wall_reactions: each plate's reaction → its end node
 //            … particle integration …
-//   all      integrate_omp      nodes (damped leap-frog; plates move with their node)
+//   all      integrate_omp      nodes (damped leap-frog; plates move with their node:
+//                               the plates are re-synced at its end, so walls are current
+//                               for outputs between steps)
 // Every accumulation order is fixed, so the reinforced step is as deterministic as the rest.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/field_table.hpp"
 #include "core/types.hpp"
+#include "frame/frame_store.hpp"
+#include "interface/links.hpp"
 #include "scene/case.hpp"
 
 namespace pm2d {
 
 struct World;
+struct Hasher;
+
+/// Per-node columns the module keeps beside FrameNodes (same order, same size): masses
+/// (for energies and messages), initial positions (VTK displacement), and the node's
+/// cumulative damping work and work of its prescribed DOFs (energy balance), each written
+/// by the node's own iteration of the integration loop and summed in fixed order at
+/// output (as ParticleStore::e_damp). 6 × 8 = 48 B/node, cold.
+struct FrameNodeTally {
+  std::vector<Real> m, I;        ///< kg, kg·m² (density-scaled or real)
+  std::vector<Real> x0, y0;      ///< m, initial position
+  std::vector<Real> e_damp;      ///< J, cumulative local-damping dissipation
+  std::vector<Real> e_ext;       ///< J, cumulative work done on the model by prescribed DOFs
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("mass", m, kCheckpoint);
+    f("inertia", I, kCheckpoint);
+    f("x0", x0, kCheckpoint);
+    f("y0", y0, kCheckpoint);
+    f("e_damp", e_damp, kCheckpoint);
+    f("e_ext", e_ext, kCheckpoint);
+  }
+};
+
+/// Per-element tally: cumulative plastic work N Δe_p + M_i Δθ_p,i + M_j Δθ_p,j (J), 8 B.
+struct FrameElementTally {
+  std::vector<Real> plastic_work;
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("plastic_work", plastic_work, kCheckpoint);
+  }
+};
+
+/// End plates (MODEL.md §4.4). The plate's rigid body is a Wall of World::walls (index
+/// `wall`), slaved to its bar end node; its contacts are World::WC entries of type Plate
+/// whose `wall` is this plate's wall. Per plate: wall, node, bar (12 B), side (1 B),
+/// mass, inertia, k_t, k_r (32 B).
+struct PlateStore {
+  std::vector<Index> wall;          ///< index into World::walls
+  std::vector<Index> node;          ///< the bar end node it is tied to
+  std::vector<Index> bar;           ///< bar (= level) index
+  std::vector<std::uint8_t> side;   ///< 0: left face x = 0, 1: right face x = W
+  std::vector<Real> mass, inertia;  ///< steel plate (real-mass mode), about the node
+  std::vector<Real> k_t, k_r;       ///< its contacts' bounds, added to the node's
+
+  Index size() const { return static_cast<Index>(wall.size()); }
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("wall", wall, kCheckpoint);
+    f("node", node, kCheckpoint);
+    f("bar", bar, kCheckpoint);
+    f("side", side, kCheckpoint);
+    f("mass", mass, kCheckpoint);
+    f("inertia", inertia, kCheckpoint);
+    f("k_t", k_t, kCheckpoint);
+    f("k_r", k_r, kCheckpoint);
+  }
+};
 
 /// One row of bars.csv (CASES.md §4): the mid-span element's axial stress of one level.
 struct BarRow {
@@ -52,6 +118,10 @@ class FrameModule {
   /// Real-mass mode: the smallest 2√(m/k) over nodes (+ entity description for messages).
   double critical_dt(std::string* who) const;
 
+  /// Validates the [bars] keys that depend on each other or on the specimen (list lengths,
+  /// levels inside the height); throws InputError naming the key. Called by build().
+  static void validate(const Case& cs);
+
   void sync_plates(World& w);
   void forces_omp(World& w);
   void plate_reactions(World& w);
@@ -64,14 +134,29 @@ class FrameModule {
   double strain_energy() const;      ///< elements + links, J
   double damping_work() const;       ///< cumulative, J
   double dissipated() const;         ///< plastic work of elements + bond slip, J
-  void vtk(const std::string& dir, const std::string& tag, std::vector<std::string>& files) const;
+  double external_work() const;      ///< cumulative work of prescribed node DOFs, J (tests)
+  /// Writes DIR/bars_TAG.vtu (and DIR/plates_TAG.vtu with plates; the plates' forces come
+  /// from W's walls) and appends the file names, relative to DIR, to FILES.
+  void vtk(const World& w, const std::string& dir, const std::string& tag,
+           std::vector<std::string>& files) const;
   /// Hash of node state, element and link history (added to the state hash).
-  void hash(struct Hasher& h) const;
+  void hash(Hasher& h) const;
   /// Non-finite check; returns a description of the first bad entity or "".
   std::string non_finite() const;
   std::vector<std::string> modules() const;  ///< e.g. {"frame", "links", "plates"}
 
-  // ---- stores (public, like World's): declared by the frame module's implementation ----
+  // ---- stores (public, like World's) ----
+  FrameStore frame;            ///< nodes, elements, sections, bars (bar b = level b)
+  FrameNodeTally node_tally;   ///< masses, initial positions, energy columns per node
+  FrameElementTally element_tally;
+  LinkStore link;              ///< bar–particle links (empty with bond = "none")
+  PlateStore plates;           ///< end plates (empty with plates = false)
+  std::vector<double> level_heights;  ///< m, per bar
+
+ private:
+  void element_step(Index e);
+  FrameBatches batches_;       ///< even / odd elements (no shared node within a batch)
+  MassMode mass_mode_ = MassMode::DensityScaling;
 };
 
 }  // namespace pm2d

@@ -13,6 +13,7 @@
 #include <span>
 #include <vector>
 
+#include "core/field_table.hpp"
 #include "core/types.hpp"
 #include "kernels/frame_element.hpp"
 
@@ -36,6 +37,25 @@ struct FrameNodes {
 
   Index size() const { return static_cast<Index>(x.size()); }
   Index add(Real px, Real py);
+
+  /// Field table (STYLE.md lesson 7): checkpoint, hash and resize walk this list.
+  template <class F>
+  void for_each_field(F&& f) {
+    f("x", x, kHot | kCheckpoint | kHash);
+    f("y", y, kHot | kCheckpoint | kHash);
+    f("theta", th, kHot | kCheckpoint | kHash | kVtk);
+    f("vx", vx, kHot | kCheckpoint | kHash);
+    f("vy", vy, kHot | kCheckpoint | kHash);
+    f("omega", w, kHot | kCheckpoint | kHash);
+    f("fx", fx, kHot | kHash);
+    f("fy", fy, kHot | kHash);
+    f("mz", mz, kHot | kHash);
+    f("inv_m", inv_m, kHot | kCheckpoint);
+    f("inv_I", inv_I, kHot | kCheckpoint);
+    f("k_t", k_t, kCheckpoint);
+    f("k_r", k_r, kCheckpoint);
+    f("fix", fix, kCheckpoint);
+  }
 };
 
 /// Elements. Topology and reference: ni, nj (8 bytes), L0, beta0 (16), section (4);
@@ -48,6 +68,18 @@ struct FrameElements {
   std::vector<FrameElementHistory> hist;  ///< AoS: always read and written together
 
   Index size() const { return static_cast<Index>(ni.size()); }
+
+  /// Field table. Topology and reference geometry are rebuilt from the case by the frame
+  /// module, but checkpointed too so a reader can check that they match.
+  template <class F>
+  void for_each_field(F&& f) {
+    f("ni", ni, kHot | kCheckpoint);
+    f("nj", nj, kHot | kCheckpoint);
+    f("L0", L0, kHot | kCheckpoint);
+    f("beta0", beta0, kHot | kCheckpoint);
+    f("section", section, kHot | kCheckpoint);
+    f("hist", hist, kHot | kCheckpoint | kHash);
+  }
 };
 
 /// A straight bar: a contiguous range of nodes and elements.

@@ -1,0 +1,85 @@
+// Bar–particle links (MODEL.md §4.3): which particle is tied to which frame element, the
+// link springs' history, and the per-link node shares that make the link loop parallel.
+//
+// Conflict-free by construction, without colouring:
+//   - every particle has at most one link (the selection keeps the nearest bar), so a
+//     parallel loop over links writes each particle at most once;
+//   - a link writes its two node shares (f_i, m_i, f_j, m_j) into its own columns, never
+//     into the nodes; a second parallel loop over nodes then sums each node's shares in
+//     link-index order through a CSR list built at set-up (node_begin / node_item).
+// Both loops therefore have a fixed accumulation order at any thread count (STYLE.md
+// lesson 3) and need neither atomics nor reductions.
+//
+// Per link: p, e (8 B), params k_a, k_t, k_r, Fa_max (32 B), history F_a, F_t, M (24 B),
+// slip work (8 B), node shares 6 × 8 = 48 B  → 120 B/link; CSR 2 × 4 B per link + 4 B/node.
+#pragma once
+#include <vector>
+
+#include "core/field_table.hpp"
+#include "core/types.hpp"
+#include "frame/frame_store.hpp"
+#include "kernels/bar_interface.hpp"
+#include "particles/particle_store.hpp"
+
+namespace pm2d {
+
+struct LinkStore {
+  std::vector<Index> p;                    ///< particle
+  std::vector<Index> e;                    ///< frame element (contains the projection)
+  std::vector<BarInterfaceParams> prm;     ///< springs and bond plateau (AoS: read together)
+  std::vector<BarInterfaceHistory> hist;   ///< F_a, F_t, M in the chord frame
+  std::vector<Real> slip_work;             ///< J, cumulative work dissipated on the plateau
+  std::vector<Real> fix, fiy, mi, fjx, fjy, mj;  ///< this step's loads on nodes i and j
+
+  /// Node → links, CSR over FrameStore nodes: entries node_item[node_begin[k] ..
+  /// node_begin[k+1]) are 2·link + (0: the link's node i, 1: its node j), ascending link.
+  /// Derived from p/e and the elements; rebuilt by build_node_index (not checkpointed).
+  std::vector<Index> node_begin, node_item;
+
+  Index size() const { return static_cast<Index>(p.size()); }
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f("p", p, kHot | kCheckpoint);
+    f("e", e, kHot | kCheckpoint);
+    f("prm", prm, kHot | kCheckpoint);
+    f("hist", hist, kHot | kCheckpoint | kHash);
+    f("slip_work", slip_work, kCheckpoint);
+    f("fix", fix, kHot);
+    f("fiy", fiy, kHot);
+    f("mi", mi, kHot);
+    f("fjx", fjx, kHot);
+    f("fjy", fjy, kHot);
+    f("mj", mj, kHot);
+  }
+
+  Index add(Index particle, Index element, const BarInterfaceParams& params);
+  /// (Re)build the node CSR; call after links are added or the store is restored.
+  void build_node_index(const FrameStore& fs);
+};
+
+/// Link selection of MODEL.md §4.3 for the straight bars of FS: a particle whose centre
+/// lies within R + D_hole/2 of a bar's axis and projects inside the bar is a candidate of
+/// that bar; a particle within reach of several bars keeps the nearest one (ties: the
+/// lower bar index) [choice], so that each particle has at most one link. Returns, per
+/// particle, the element it links to (the one containing its projection) or kNone.
+std::vector<Index> select_link_elements(const ParticleStore& P, const FrameStore& fs,
+                                        Real hole_diameter);
+
+/// One link, one step: updates its springs (kernels/bar_interface.hpp), adds its load to
+/// its particle (the caller guarantees no other thread writes that particle), stores the
+/// node shares in the link's columns and tallies the slip work of the bond plateau.
+void link_step(LinkStore& L, const FrameStore& fs, ParticleStore& P, Real dt, Index l);
+
+/// Node K's load from its links, summed in link order (assigns fx, fy, mz: call before
+/// the element loops, which add).
+void link_gather_node(const LinkStore& L, FrameStore& fs, Index k);
+
+/// Bounds of every link (MODEL.md §4.5) at the current configuration: particle side added
+/// to P.k_t / P.k_th, node side to fs.nodes.k_t / k_r.
+void link_add_stiffness_bounds(const LinkStore& L, FrameStore& fs, ParticleStore& P);
+
+/// Stored energy of one link's springs, ½F²/k per spring (J).
+Real link_strain_energy(const LinkStore& L, Index l);
+
+}  // namespace pm2d
