@@ -160,7 +160,8 @@ def plot_stones(P, title, path, dpi):
     # stone ids at the stone centroids
     for i in pal:
         c = xy[stone == i].mean(axis=0)
-        ax.text(c[0], c[1], str(i), ha="center", va="center", fontsize=6, color="k")
+        ax.text(c[0], c[1], str(i), ha="center", va="center", fontsize=7, color="k",
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7))
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)

@@ -10,7 +10,8 @@
 //     x = W/2 (random offset ≤ kLeafJitter W at either end).
 //  3. Each leaf zone is tessellated by a capacity-constrained power diagram (Aurenhammer,
 //     Hoffmann & Aronov, Algorithmica 20, 1998; the Lloyd-plus-weights iteration of de Goes
-//     et al., ACM TOG 31, 2012): n = round(φ A / E[π d²/4]) seeds, stone sizes (equal-area
+//     et al., ACM TOG 31, 2012): round(φ W H / E[π d²/4]) stones in all, less the
+//     through-stones, shared among the leaf zones by area; stone sizes (equal-area
 //     diameters) d uniform in d̄ (1 ± spread), each cell's target area ∝ d²; seeds move to
 //     their cell centroids (Lloyd: compact cells, no slivers), then are jittered
 //     (kSeedJitter) so that joints are not all horizontal, while the power weights are
@@ -193,12 +194,10 @@ std::vector<V2> shape(const Proto& P, double lambda, const Layout& L) {
 }
 
 /// Step 3: capacity-constrained power diagram of one leaf zone.
-void tessellate_leaf(const std::vector<V2>& zone, double phi, double spread, const Layout& L,
+void tessellate_leaf(const std::vector<V2>& zone, int n, double spread, const Layout& L,
                      std::mt19937_64& g, std::vector<Proto>& protos) {
   const double A = stones::signed_area(zone);
-  if (A <= 0) return;
-  const double mean_area = 0.25 * kPi * L.dbar * L.dbar * (1 + spread * spread / 3);  // E[πd²/4]
-  const int n = std::max(1, static_cast<int>(std::lround(A * phi / mean_area)));
+  if (A <= 0 || n < 1) return;
   std::vector<double> target(n);
   double sum = 0;
   for (int i = 0; i < n; ++i) {
@@ -307,6 +306,7 @@ std::vector<Stone> generate_stones(const Case& cs) {
   }
 
   std::vector<Proto> protos;
+  std::vector<std::vector<V2>> leaves;
   for (std::size_t k = 0; k + 1 < beds.size(); ++k) {
     const std::vector<V2> q = quad(beds[k], beds[k + 1], L.W);
     if (k % 2 == 1) {
@@ -319,12 +319,36 @@ std::vector<Stone> generate_stones(const Case& cs) {
     const V2 pb{xb, beds[k].at(xb, L.W)}, pt{xt, beds[k + 1].at(xt, L.W)};
     const V2 dir = pt - pb;
     const V2 n{dir.y, -dir.x};  // points to the right of the upward line
-    const std::vector<V2> right = clip_half(q, -1.0 * n, dot(-1.0 * n, pb));
-    const std::vector<V2> left = clip_half(q, n, dot(n, pb));
-    // 3. Each leaf: a capacity-constrained power diagram.
-    tessellate_leaf(dedupe(left, 1e-9), phi, spread, L, g, protos);
-    tessellate_leaf(dedupe(right, 1e-9), phi, spread, L, g, protos);
+    leaves.push_back(dedupe(clip_half(q, n, dot(n, pb)), 1e-9));                 // left
+    leaves.push_back(dedupe(clip_half(q, -1.0 * n, dot(-1.0 * n, pb)), 1e-9));   // right
   }
+  // Stone count: the whole wall's stone area over the mean stone area E[πd²/4] gives the
+  // total; the leaves share what the through-stones leave, in proportion to their areas
+  // (largest remainders), at least one stone each. So the mean stone size follows
+  // specimen.stone_size_mean although the through-stones are larger than the rest.
+  const double mean_area = 0.25 * kPi * L.dbar * L.dbar * (1 + spread * spread / 3);
+  const int n_total = static_cast<int>(std::lround(phi * L.W * L.H / mean_area));
+  const int n_leaves = std::max(static_cast<int>(leaves.size()), n_total - static_cast<int>(hs.size()));
+  std::vector<double> la(leaves.size());
+  double la_sum = 0;
+  for (std::size_t z = 0; z < leaves.size(); ++z) la_sum += (la[z] = std::max(0.0, stones::signed_area(leaves[z])));
+  std::vector<int> count(leaves.size(), 1);
+  std::vector<double> rem(leaves.size(), 0.0);
+  int given = static_cast<int>(leaves.size());
+  for (std::size_t z = 0; z < leaves.size(); ++z) {
+    const double quota = std::max(1.0, n_leaves * la[z] / la_sum);
+    count[z] = static_cast<int>(std::floor(quota));
+    rem[z] = quota - count[z];
+    given += count[z] - 1;
+  }
+  while (given < n_leaves) {
+    std::size_t best = 0;
+    for (std::size_t z = 1; z < leaves.size(); ++z)
+      if (rem[z] > rem[best]) best = z;
+    ++count[best], rem[best] = -1, ++given;
+  }
+  // 3. Each leaf: a capacity-constrained power diagram.
+  for (std::size_t z = 0; z < leaves.size(); ++z) tessellate_leaf(leaves[z], count[z], spread, L, g, protos);
   for (std::size_t i = 0; i < protos.size(); ++i) protos[i].shape_seed = mix(mix(cs.run.seed, kSaltShapes), i);
 
   // 5. Joint scale λ for the target area fraction (bisection; fraction decreases with λ).
@@ -404,7 +428,9 @@ WallParticles generate_wall_particles(const Case& cs) {
     }
   };
   double size_sum = 0;
+  out.packing_fraction_stone_min = ns > 0 ? 1.0 : 0.0;
   for (int i = 0; i < ns; ++i) {
+    out.packing_fraction_stone_min = std::min(out.packing_fraction_stone_min, stats[i + 1].packing_fraction);
     append(discs[i + 1], Material::Stone, i);
     const double a = regions[i + 1].area();
     area_stone += a;
@@ -446,10 +472,11 @@ std::string describe_wall(const WallParticles& w) {
   for (const Stone& s : w.stones) through += s.through ? 1 : 0;
   return fmt::format(
       "wall: {} stones ({} through), stone area fraction {:.4f}, mean stone size {:.4f} m, "
-      "thinnest joint {:.4f} m; particles: {} stone (packing {:.4f}), {} mortar (packing {:.4f}); "
-      "stones {:.2f} s, packing {:.2f} s",
+      "thinnest joint {:.4f} m; particles: {} stone (packing {:.4f}, lowest stone {:.4f}), {} mortar "
+      "(packing {:.4f}); stones {:.2f} s, packing {:.2f} s",
       w.stones.size(), through, w.stone_area_fraction, w.mean_stone_size, w.min_joint,
-      w.stone_particles, w.packing_fraction_stone, w.mortar_particles, w.packing_fraction_mortar,
+      w.stone_particles, w.packing_fraction_stone, w.packing_fraction_stone_min, w.mortar_particles,
+      w.packing_fraction_mortar,
       w.seconds_stones, w.seconds_packing);
 }
 

@@ -40,6 +40,7 @@ struct WallParticles {
   double stone_area_fraction = 0;      ///< Σ stone area / (W H)
   double packing_fraction_stone = 0;   ///< Σ πR² of stone particles / Σ stone area
   double packing_fraction_mortar = 0;  ///< Σ πR² of mortar particles / mortar area
+  double packing_fraction_stone_min = 0;  ///< lowest packing fraction of a single stone
   double mean_stone_size = 0;          ///< m, mean equal-area diameter √(4A/π) of the stones
   double min_joint = 0;                ///< m, smallest stone–stone / stone–boundary gap
   std::size_t stone_particles = 0, mortar_particles = 0;

@@ -102,9 +102,9 @@ TEST(WallGeneration, QuickWallParticles) {
   std::cout << describe_wall(w) << "\n";
   expect_valid_particles(cs, w);
   EXPECT_NEAR(w.stone_area_fraction, cs.specimen.stone_area_fraction, 2e-3);
-  // Coarse quick-wall stone particles (6–10 mm in 8 cm stones) pack less densely than the
+  // Coarse quick-wall stone particles (4–7 mm in 8 cm stones) pack less densely than the
   // full wall's (≥ 0.83, see the report in wall.cpp); mortar reaches the target.
-  EXPECT_GE(w.packing_fraction_stone, 0.68);
+  EXPECT_GE(w.packing_fraction_stone, 0.74);
   EXPECT_GE(w.packing_fraction_mortar, 0.82);
   EXPECT_GE(w.min_joint, wall_min_joint(cs) * (1 - 1e-9));
   EXPECT_GT(w.stone_particles, 100u);
