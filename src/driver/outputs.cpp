@@ -24,14 +24,14 @@ const std::vector<std::string>& RunOutputs::curve_columns() {
 
 struct RunOutputs::Vtk {
   PvdSeries particles, contacts, platens;
+  std::unique_ptr<PvdSeries> bars, plates;  ///< only with bars
   int index = 0;
   std::uint64_t last_step = ~0ull;
   explicit Vtk(const std::string& dir)
       : particles(dir, "particles"), contacts(dir, "contacts"), platens(dir, "platens") {}
 };
 
-RunOutputs::RunOutputs(std::string dir, const World& w) : dir_(std::move(dir)) {
-  (void)w;
+RunOutputs::RunOutputs(std::string dir, const World& w) : dir_(std::move(dir)), world_(&w) {
   if (w.cs.output.vtk) {
     fs::create_directories(fs::path(dir_) / "vtk");
     vtk_ = std::make_unique<Vtk>((fs::path(dir_) / "vtk").string());
@@ -46,6 +46,7 @@ void RunOutputs::curve_row(const CurvePoint& p) {
                m.cracked_in_compression, m.kinetic, m.unbalanced_ratio, m.strain, m.work_ext,
                m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate,
                m.kinetic_strain_ratio});
+  bar_rows(*world_, m.step, m.disp_mm);  // bars.csv follows curve.csv row for row
 }
 
 OutputCursors RunOutputs::cursors() const {
@@ -61,6 +62,12 @@ OutputCursors RunOutputs::cursors() const {
 void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& points) {
   if (c.curve_rows > points.size())
     throw std::runtime_error(fmt::format("resume: {} curve rows but {} checkpointed points", c.curve_rows, points.size()));
+  if (world_->frame && fs::exists(fs::path(dir_) / "bars.csv")) {  // one row per level per curve row
+    bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(),
+                                        std::vector<std::string>{"step", "disp_mm", "level", "height_m", "axial_stress_MPa"});
+    const std::size_t levels = world_->frame->bar_rows(*world_).size();
+    if (bars_->rows() >= c.curve_rows * levels) bars_->truncate_to_rows(c.curve_rows * levels);
+  }
   if (c.curve_rows > 0 || fs::exists(fs::path(dir_) / "curve.csv")) {
     curve_ = std::make_unique<CsvWriter>((fs::path(dir_) / "curve.csv").string(), curve_columns());
     if (curve_->rows() >= c.curve_rows) {
@@ -133,6 +140,25 @@ void RunOutputs::vtk_state(World& w, const Solver& s) {
   write_vtu_lines((dir / wf).string(), px.size(), px.data(), py.data(), wid.size(), pc.data(),
                   {VtkField::scalar("wall", wid.data())});
   vtk_->platens.add(static_cast<double>(w.step), wf);
+
+  if (w.frame) {
+    std::vector<std::string> files;
+    w.frame->vtk(w, dir.string(), tag, files);
+    for (const std::string& f : files) {
+      const bool is_bar = f.rfind("bars_", 0) == 0;
+      auto& series = is_bar ? vtk_->bars : vtk_->plates;
+      if (!series) series = std::make_unique<PvdSeries>(dir.string(), is_bar ? "bars" : "plates");
+      series->add(static_cast<double>(w.step), f);
+    }
+  }
+}
+
+void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {
+  if (!w.frame) return;
+  if (!bars_)
+    bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(),
+                                        std::vector<std::string>{"step", "disp_mm", "level", "height_m", "axial_stress_MPa"});
+  for (const BarRow& r : w.frame->bar_rows(w)) bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa});
 }
 
 namespace {
@@ -160,7 +186,7 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
   j.set("nu", el.nu);
   j.set("fit_points", el.points);
   model_keys(j, w);
-  j.set("bar_links", 0);
+  j.set("bar_links", w.frame ? w.frame->links() : 0);
   j.set("steps", w.step);
   j.set("wall_seconds", wall_seconds);
   j.set("step_seconds", step_seconds);

@@ -21,6 +21,8 @@ class RunOutputs {
   RunOutputs(std::string dir, const World& w);
   ~RunOutputs();
   void curve_row(const CurvePoint& p);
+  /// bars.csv rows of this step (one per level; nothing without bars).
+  void bar_rows(const World& w, std::uint64_t step, double disp_mm);
   void vtk_state(World& w, const Solver& s);
   void summary(World& w, const Solver& s, const CurveRecorder& rec, const std::string& status,
                const std::string& message, double wall_seconds, double step_seconds, int threads);
@@ -36,6 +38,8 @@ class RunOutputs {
  private:
   std::string dir_;
   std::unique_ptr<CsvWriter> curve_;
+  std::unique_ptr<CsvWriter> bars_;
+  const World* world_;
   struct Vtk;
   std::unique_ptr<Vtk> vtk_;
 };

@@ -106,6 +106,7 @@ void add_platens(World& w, const LaguerreResult& lag) {
 
 World assemble(const Case& cs) {
   const auto t0 = std::chrono::steady_clock::now();
+  FrameModule::validate(cs);  // bad bar keys stop before the (slow) generation
   World w;
   w.cs = cs;
   const SpecimenSection& s = cs.specimen;
@@ -146,8 +147,11 @@ World assemble(const Case& cs) {
   const LaguerreResult lag = laguerre_contacts(w.P.x, w.P.y, w.P.r, 0, 0, s.width, s.height);
   add_pair_contacts(w, lag);
   add_platens(w, lag);
+  w.frame = FrameModule::build(cs, w);  // bars, links, plates (+ plate contacts in w.WC)
   colour_contacts(w);
   w.modules = {"particles", "pair-contacts", "platens"};
+  if (w.frame)
+    for (const std::string& m : w.frame->modules()) w.modules.push_back(m);
   w.stats.generation_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return w;
@@ -165,6 +169,7 @@ std::string state_hash(World& w) {
   for (const Wall& W : w.walls) {
     h.value(W.X); h.value(W.phi); h.value(W.v); h.value(W.w); h.value(W.F); h.value(W.M);
   }
+  if (w.frame) w.frame->hash(h);
   return h.hex();
 }
 

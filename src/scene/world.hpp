@@ -7,6 +7,8 @@
 
 #include "boundary/walls.hpp"
 #include "contacts/contact_store.hpp"
+#include "core/copyable_ptr.hpp"
+#include "frame/frame_module.hpp"
 #include "generate/laguerre.hpp"
 #include "particles/particle_store.hpp"
 #include "scene/case.hpp"
@@ -33,6 +35,7 @@ struct World {
   WallContactStore WC;      ///< platen (and plate) contacts
   std::vector<Wall> walls;  ///< [0] bottom platen, [1] top platen, then plates
   AssemblyStats stats;
+  CopyablePtr<FrameModule> frame;  ///< bars, links, plates; null without bars (MODEL.md §4)
   Real dt = 1.0;
   std::uint64_t step = 0;
   std::vector<std::string> modules;  ///< modules assembled (for `pm2d info`)

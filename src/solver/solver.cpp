@@ -9,7 +9,7 @@
 
 namespace pm2d {
 
-Solver::Solver(World& w) : w_(w), lt_(make_law_table(w.cs)) {
+Solver::Solver(World& w) : w_(w), frame_(w.frame.get()), lt_(make_law_table(w.cs)) {
   rate = w.cs.loading.rate;
   parallel_ = w.C.size() >= 4096;
   setup();
@@ -48,6 +48,8 @@ void Solver::setup() {
     const Real rt = dot(r, perp(nn)), rn = dot(r, nn);
     W.k_th += 2 * (kn * rt * rt + ks * rn * rn);
   }
+  // Links add to the particles' bounds; nodes get element, link and plate bounds (§4.5).
+  if (frame_) frame_->add_stiffness_bounds(w_);
   const SolverSection& S = w_.cs.solver;
   if (S.mass == MassMode::DensityScaling) {
     w_.dt = 1.0;
@@ -55,7 +57,8 @@ void Solver::setup() {
       P.m[i] = integ::scaled_mass(P.k_t[i], w_.dt, S.safety);
       P.I[i] = integ::scaled_mass(P.k_th[i], w_.dt, S.safety);
     }
-    dt_crit_ = 2.0 * S.safety * w_.dt;  // by construction: 2√(m/k) = Δt / s
+    if (frame_) frame_->set_masses(w_, w_.dt, S.safety, S.mass);
+    dt_crit_ = w_.dt / S.safety;  // by construction: 2√(m/k) = Δt / s
   } else {
     const Real t = w_.cs.specimen.thickness;
     dt_crit_ = INFINITY;
@@ -68,13 +71,22 @@ void Solver::setup() {
       const Real dc = std::min(integ::critical_dt(P.m[i], P.k_t[i]), integ::critical_dt(P.I[i], P.k_th[i]));
       if (dc < dt_crit_) { dt_crit_ = dc; worst = static_cast<Index>(i); }
     }
+    std::string who = worst >= 0 ? fmt::format("particle {}, radius {:g} m, stiffness bound {:g} N/m", worst,
+                                               P.r[worst], P.k_t[worst])
+                                 : std::string("no particle");
+    if (frame_) {
+      frame_->set_masses(w_, 0.0, S.safety, S.mass);
+      std::string fwho;
+      const double dn = frame_->critical_dt(&fwho);
+      if (dn < dt_crit_) { dt_crit_ = dn; who = fwho; }
+    }
+    dt_who_ = who;
     if (S.dt > 0) {
       if (S.dt > dt_crit_)
         throw InputError(fmt::format(
-            "{}: solver.dt = {:g} s is above the critical timestep {:g} s (particle {}, radius "
-            "{:g} m, stiffness bound {:g} N/m); use solver.dt <= {:g} or 0 for automatic",
-            w_.cs.source_file, S.dt, dt_crit_, worst, worst >= 0 ? P.r[worst] : 0.0,
-            worst >= 0 ? P.k_t[worst] : 0.0, dt_crit_));
+            "{}: solver.dt = {:g} s is above the critical timestep {:g} s ({}); use "
+            "solver.dt <= {:g} or 0 for automatic",
+            w_.cs.source_file, S.dt, dt_crit_, who, dt_crit_));
       w_.dt = S.dt;
     } else {
       w_.dt = S.safety * dt_crit_;
@@ -134,7 +146,7 @@ void Solver::walls_single() {
     }
     if (W.moves) W.X = W.X + w_.dt * W.v;
   }
-  top.v = {0.0, -rate};  // imposed for the next step (compression)
+  if (top.moves) top.v = {0.0, -rate};  // imposed for the next step (compression); a held platen stays put
 }
 
 // Adaptive platen control (MODEL.md §3.3). Every kAdaptEvery steps the unbalanced-force
@@ -154,7 +166,7 @@ void Solver::adapt_rate_single(double ratio) {
   if (w_.step < kAdaptStart || ratio_avg <= 0) return;
   const double f = std::clamp(std::sqrt(L.adaptive_target / ratio_avg), 0.90, 1.02);
   rate = std::clamp(rate * f, L.rate_min, L.rate_max);
-  if (w_.walls.size() > kTopPlaten) w_.walls[kTopPlaten].v = {0.0, -rate};
+  if (w_.walls.size() > kTopPlaten && w_.walls[kTopPlaten].moves) w_.walls[kTopPlaten].v = {0.0, -rate};
 }
 
 double Solver::unbalanced_ratio_omp() {
@@ -171,6 +183,7 @@ double Solver::unbalanced_ratio_omp() {
 }
 
 void Solver::step() {
+  if (frame_) frame_->sync_plates(w_);  // plates follow their end nodes
   wall_kinematics(w_, wk_);
   const bool adapt = w_.cs.loading.mode == LoadingMode::Adaptive && (w_.step + 1) % kAdaptEvery == 0;
 #pragma omp parallel if (parallel_)
@@ -178,24 +191,33 @@ void Solver::step() {
     zero_forces_omp(w_);
     pair_forces_omp(w_, lt_, energy);
     wall_forces_omp(w_, lt_, wk_, energy);
+    if (frame_) frame_->forces_omp(w_);  // elements, links, node gather
     if (adapt) {
       const double r = unbalanced_ratio_omp();
 #pragma omp single
       adapt_rate_single(r);
     }
 #pragma omp single
-    walls_single();
+    {
+      walls_single();
+      if (frame_) frame_->plate_reactions(w_);
+    }
     integrate_omp();
+    if (frame_) frame_->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
   }
   ++w_.step;
 }
 
 void Solver::step_reference() {
+  if (frame_) frame_->sync_plates(w_);
   wall_kinematics(w_, wk_);
   reference_forces(w_, lt_, wk_, energy);
+  if (frame_) frame_->forces_omp(w_);
   // reference_forces already summed the reactions; walls_single sums them again (same order).
   walls_single();
+  if (frame_) frame_->plate_reactions(w_);
   integrate_omp();
+  if (frame_) frame_->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
   ++w_.step;
 }
 
@@ -217,7 +239,17 @@ Monitor Solver::measure() const {
     m.damping += P.e_damp[i];
     fres += std::sqrt(P.fx[i] * P.fx[i] + P.fy[i] * P.fy[i]);
   }
-  for (const Wall& W : w_.walls) { m.kinetic += 0.5 * W.I * W.w * W.w; m.damping += W.work; }
+  for (const Wall& W : w_.walls) {
+    if (!W.rot_free) continue;  // plates: their mass is in the end node's
+    m.kinetic += 0.5 * W.I * W.w * W.w;
+    m.damping += W.work;
+  }
+  if (frame_) {
+    m.kinetic += frame_->kinetic_energy();
+    m.strain += frame_->strain_energy();
+    m.damping += frame_->damping_work();
+    m.dissipated += frame_->dissipated();
+  }
   auto tally = [&](const auto& C, auto dist, auto type, bool pair) {
     for (std::size_t i = 0; i < C.size(); ++i) {
       const law::Params& p = lt_.params[static_cast<int>(type(i))];
@@ -235,10 +267,10 @@ Monitor Solver::measure() const {
   m.unbalanced_ratio = (fcon > 0 && P.size() > 0 && w_.C.size() > 0)
                            ? (fres / static_cast<double>(P.size())) / (fcon / static_cast<double>(w_.C.size()))
                            : 0.0;
-  m.work_ext = work_ext;
+  m.work_ext = work_ext + (frame_ ? frame_->external_work() : 0.0);
   m.kinetic_strain_ratio = m.strain > 0 ? m.kinetic / m.strain : 0.0;
   const double balance = m.kinetic + m.strain + m.damping + m.dissipated;
-  m.energy_error = work_ext > 0 ? std::fabs(work_ext - balance) / work_ext : 0.0;
+  m.energy_error = m.work_ext > 0 ? std::fabs(m.work_ext - balance) / m.work_ext : 0.0;
   return m;
 }
 
@@ -271,6 +303,14 @@ void Solver::guard() const {
     if (!std::isfinite(w_.C.Fn[i]) || !std::isfinite(w_.C.Fs[i]))
       throw InstabilityError(fmt::format("non-finite force at step {} in contact {} (particles {}–{})",
                                          w_.step, i, w_.C.a[i], w_.C.b[i]));
+  if (frame_) {
+    const std::string bad = frame_->non_finite();
+    if (!bad.empty())
+      throw InstabilityError(fmt::format(
+          "non-finite state at step {} in {}: the timestep is probably above the critical value "
+          "(Δt = {:g}, critical {:g}) or the bond stiffness contrast is too high",
+          w_.step, bad, w_.dt, dt_crit_));
+  }
   // Energy: kinetic energy can never exceed all the energy put in (strain energy, damping
   // and dissipation are ≥ 0). A 10 % margin and a floor cover the leap-frog's half-step
   // kinetic energy; an unstable step grows exponentially and crosses it within a few steps.
@@ -281,7 +321,8 @@ void Solver::guard() const {
     ek += e;
     if (e > ek_max) { ek_max = e; worst = static_cast<Index>(i); }
   }
-  const double input = work_ext + energy_in0;
+  if (frame_) ek += frame_->kinetic_energy();
+  const double input = work_ext + energy_in0 + (frame_ ? frame_->external_work() : 0.0);
   if (ek > 1.1 * input + 1e-30 && worst != kNone) {
     // The likely cause: the timestep against this particle's stiffness, or a stiffness
     // contrast among its contacts.

@@ -60,6 +60,8 @@ class Solver {
   double unbalanced_ratio_omp();
 
   double critical_dt() const { return dt_crit_; }
+  /// Real masses: the entity that sets the critical timestep (for messages).
+  const std::string& critical_entity() const { return dt_who_; }
   const LawTable& laws() const { return lt_; }
   World& world() { return w_; }
   const World& world() const { return w_; }
@@ -87,12 +89,14 @@ class Solver {
   void adapt_rate_single(double ratio);
   std::vector<double> sum_scratch_;
   World& w_;
+  FrameModule* frame_ = nullptr;  ///< w_.frame, or null: the step's only branch on it
   LawTable lt_;
   /// Small scenes run on one thread: a barrier per batch costs more than the work. The
   /// result is the same bitwise either way (fixed accumulation order).
   bool parallel_ = true;
   std::vector<WallKin> wk_;
   double dt_crit_ = 0;
+  std::string dt_who_;
 };
 
 }  // namespace pm2d
