@@ -162,7 +162,7 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   double step_seconds = 0;
   auto state = [&](bool completed) {
     RunState st;
-    st.solver = {s.rate, s.peak_stress, s.disp_at_peak, s.work_ext, s.prev_top_force, s.energy, s.energy_in0, s.last_ratio};
+    st.solver = {s.rate, s.peak_stress, s.disp_at_peak, s.work_ext, s.prev_top_force, s.energy, s.energy_in0, s.last_ratio, s.ratio_avg};
     st.curve = rec.points();
     st.out = out.cursors();
     st.wall_seconds = prev.wall_seconds + seconds_since(t_wall);
@@ -324,6 +324,7 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   s.energy = st.solver.energy;
   s.energy_in0 = st.solver.energy_in0;
   s.last_ratio = st.solver.last_ratio;
+  s.ratio_avg = st.solver.ratio_avg;
   RunOutputs out(dir, w);
   out.resume(st.out, st.curve);
   CurveRecorder rec(w);

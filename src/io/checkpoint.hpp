@@ -52,7 +52,7 @@ struct SolverState {
   double rate = 0, peak_stress = 0, disp_at_peak = 0, work_ext = 0;
   V2 prev_top_force;
   bool energy = true;
-  double energy_in0 = 0, last_ratio = 0;
+  double energy_in0 = 0, last_ratio = 0, ratio_avg = 0;
 };
 
 /// Everything of a run besides the World.

@@ -76,6 +76,8 @@ void write_assembly(World& w, const RunState&, ByteWriter& out) {
   for (const BoundaryEdge& e : w.side_edges) {  // field by field: BoundaryEdge has padding
     out.put(e.p); out.put(e.side); out.put(e.s0); out.put(e.s1);
   }
+  out.put<std::uint64_t>(w.stones.size());
+  for (const auto& poly : w.stones) out.vec(poly);
 }
 
 void read_assembly(World& w, RunState&, ByteReader& in) {
@@ -89,6 +91,8 @@ void read_assembly(World& w, RunState&, ByteReader& in) {
   for (BoundaryEdge& e : w.side_edges) {
     e.p = in.get<Index>(); e.side = in.get<Side>(); e.s0 = in.get<double>(); e.s1 = in.get<double>();
   }
+  w.stones.resize(in.count(8));
+  for (auto& poly : w.stones) poly = in.vec<V2>();
 }
 
 // --- batches (shared by the contact stores) ----------------------------------------------
@@ -183,13 +187,13 @@ void write_solver(World&, const RunState& st, ByteWriter& out) {
   const SolverState& s = st.solver;
   out.put(s.rate); out.put(s.peak_stress); out.put(s.disp_at_peak); out.put(s.work_ext);
   out.put(s.prev_top_force); out.put<std::uint8_t>(s.energy);
-  out.put(s.energy_in0); out.put(s.last_ratio);
+  out.put(s.energy_in0); out.put(s.last_ratio); out.put(s.ratio_avg);
 }
 void read_solver(World&, RunState& st, ByteReader& in) {
   SolverState& s = st.solver;
   s.rate = in.get<double>(); s.peak_stress = in.get<double>(); s.disp_at_peak = in.get<double>();
   s.work_ext = in.get<double>(); s.prev_top_force = in.get<V2>(); s.energy = in.get<std::uint8_t>() != 0;
-  s.energy_in0 = in.get<double>(); s.last_ratio = in.get<double>();
+  s.energy_in0 = in.get<double>(); s.last_ratio = in.get<double>(); s.ratio_avg = in.get<double>();
 }
 
 // CurvePoint is plain numbers (8-byte fields, no padding): stored whole, with its size, so a

@@ -156,9 +156,9 @@ TEST(CheckpointLayout, Guards) {
   // Not field-table stores, so their members are listed by hand in checkpoint_sections.cpp
   // and run.cpp: a changed size means a member to add there (then update the number here).
   EXPECT_EQ(sizeof(Wall), 176u) << "Wall changed: add the new member to write_walls/read_walls";
-  EXPECT_EQ(sizeof(World) - sizeof(Case), 1544u)
+  EXPECT_EQ(sizeof(World) - sizeof(Case), 1584u)
       << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
-  EXPECT_EQ(sizeof(Solver), 608u)
+  EXPECT_EQ(sizeof(Solver), 656u)
       << "Solver changed: if the new member is run state, add it to SolverState (io/checkpoint.hpp)";
 }
 
@@ -402,4 +402,20 @@ TEST_F(Checkpoint, InspectToolVerifiesChecksums) {
   spit(bad, b);
   EXPECT_NE(run_tool(bad, kRoot / "inspect-bad.log"), 0);
   EXPECT_NE(slurp(kRoot / "inspect-bad.log").find("MISMATCH"), std::string::npos) << slurp(kRoot / "inspect-bad.log");
+}
+
+TEST_F(Checkpoint, AdaptiveLoadingControlStateSurvivesTheSplit) {
+  // The adaptive platen control carries state between steps (rate, smoothed ratio).
+  const std::vector<std::string> adaptive = {"--set", "loading.mode=adaptive", "--set", "loading.rate_max=1e-5",
+                                             "--set", "output.vtk=false"};
+  const fs::path r = kRoot / "adaptive-ref", d = kRoot / "adaptive";
+  ASSERT_EQ(run_pm2d(case_args(r, adaptive), kRoot / "adaptive-ref.log"), 0) << slurp(kRoot / "adaptive-ref.log");
+  std::vector<std::string> stop = adaptive;
+  stop.insert(stop.end(), {"--stop-after-step", "700"});
+  ASSERT_EQ(run_pm2d(case_args(d, stop), kRoot / "adaptive.log"), 3) << slurp(kRoot / "adaptive.log");
+  ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", "2", "--quiet"}, kRoot / "adaptive-resume.log"), 0)
+      << slurp(kRoot / "adaptive-resume.log");
+  EXPECT_EQ(summary_key(d, "state_hash"), summary_key(r, "state_hash"));
+  EXPECT_EQ(slurp(d / "curve.csv"), slurp(r / "curve.csv"));
+  EXPECT_NE(slurp(r / "curve.csv"), ref_.curve) << "the adaptive control changed nothing?";
 }
