@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "support.hpp"
 
@@ -148,4 +149,69 @@ TEST(Stability, GuardCatchesDensityScalingWithMassesTooSmall) {
   for (auto& im : w.P.inv_m) im *= 30.0;  // test-only: masses far below the scaled ones
   for (auto& iI : w.P.inv_I) iI *= 30.0;
   EXPECT_THROW(run_guarded(w, s, 5000), InstabilityError);
+}
+
+// A bar held by a single particle (MODEL.md §5's "single particle linked to a bar"): the
+// largest mass and stiffness contrast a link can meet — one light disc against a whole
+// steel bar's nodes, through a strong (K = 1000) or extreme (K = 1e6) interface. Density
+// scaling and real masses must both stay finite with kinetic energy bounded by the work.
+TEST(Stability, SingleParticleLinkedToABar) {
+  for (const MassMode mode : {MassMode::DensityScaling, MassMode::Real}) {
+    for (const double K : {1000.0, 1e6}) {
+      Case cs = load_case(case_path("quick/bar-block.toml"));
+      cs.run.max_steps = 0;
+      cs.bars.K = K;
+      cs.bars.plates = false;
+      cs.solver.mass = mode;
+      cs.loading.rate = mode == MassMode::Real ? 1.0 : 1e-8;  // m/s real, m/step scaled
+      World w = assemble(cs);
+      ASSERT_TRUE(w.frame);
+      LinkStore& L = w.frame->link;
+      ASSERT_GT(L.size(), 2);
+      // Keep only the link nearest the bar's mid-length.
+      const Index keep = L.size() / 2;
+      L.for_each_field([&](const char*, auto& col, unsigned) {
+        auto v = col[keep];
+        col.assign(1, v);
+      });
+      L.build_node_index(w.frame->frame);
+      ASSERT_EQ(w.frame->links(), 1u);
+      // Pull the bar's right end axially (the single link carries it into the block) while
+      // the platen compresses: both do work.
+      FrameStore& F = w.frame->frame;
+      const Index end = F.bars[0].first_node + F.bars[0].n_nodes - 1;
+      // Prescribed before the set-up, so the node's own kinetic energy counts as put in.
+      F.nodes.fix[end] = kFixAll;
+      F.nodes.vx[end] = mode == MassMode::Real ? 1.0 : 1e-8;
+      F.nodes.vy[end] = 0;
+      F.nodes.w[end] = 0;
+      Solver s(w);
+      const int steps = mode == MassMode::Real ? 3000 : 4000;
+      // The pulled node's kinetic energy is constant (prescribed) and was there at set-up
+      // (energy_in0): it is taken off the kinetic energy before the balance.
+      const double e0 = s.energy_in0;
+      double max_ke = 0;
+      Monitor m;
+      try {
+        for (int k = 1; k <= steps; ++k) {
+          s.step();
+          if (k % 100 == 0) {
+            s.guard();
+            m = s.measure();
+            if (m.work_ext > 0) max_ke = std::max(max_ke, (m.kinetic - e0) / m.work_ext);
+          }
+        }
+      } catch (const InstabilityError& e) {
+        FAIL() << "K = " << K << ", mode " << static_cast<int>(mode) << ": " << e.what();
+      }
+      const double err = std::fabs(m.work_ext - (m.kinetic - e0 + m.strain + m.damping + m.dissipated)) / m.work_ext;
+      std::printf("single link, K = %g, %s: dt %.3g, %d steps, work %.3g J, max (KE - KE0)/work %.3g, energy error %.2e\n",
+                  K, mode == MassMode::Real ? "real masses" : "density scaling", w.dt, steps, m.work_ext, max_ke, err);
+      EXPECT_GT(m.work_ext, 0.0) << "the platen and the pulled bar did work";
+      EXPECT_EQ(w.frame->non_finite(), "") << "K = " << K;
+      EXPECT_TRUE(std::isfinite(m.kinetic) && std::isfinite(m.strain));
+      EXPECT_LT(max_ke, 1.0) << "K = " << K << ", mode " << static_cast<int>(mode);
+      EXPECT_LT(err, 1e-2) << "K = " << K << ", mode " << static_cast<int>(mode);
+    }
+  }
 }
