@@ -1,5 +1,5 @@
 // pm2d command line (CASES.md §3):
-//   pm2d run CASE.toml [--out DIR] [--threads N] [--set key=value]...
+//   pm2d run CASE.toml [--out DIR] [--threads N] [--set key=value]... [--overwrite]
 //   pm2d info CASE.toml [--set key=value]...
 //   pm2d generate CASE.toml --out DIR [--set key=value]...
 //   pm2d resume DIR [--threads N] [--quiet]
@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   int threads = 0;
   bool quiet = false;
+  bool overwrite = false;
 
   auto* run = app.add_subcommand("run", "run a case");
   run->add_option("case", case_path, "case file (TOML)")->required();
@@ -28,6 +29,9 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "OpenMP threads (default: case run.threads, else all cores)")->check(CLI::Range(1, 4096));
   run->add_option("--set", sets, "override a case key: --set loading.max_disp=0.004");
   run->add_flag("--quiet", quiet, "no progress output");
+  run->add_flag("--overwrite", overwrite,
+                "the output folder may hold an earlier run: delete its curve.csv, bars.csv, summary.json, "
+                "VTK series and checkpoints first (without it, such a folder is refused)");
 
   std::uint64_t stop_after = 0;
   run->add_option("--stop-after-step", stop_after, "testing: act as if SIGTERM arrived during step N")->group("");
@@ -77,6 +81,7 @@ int main(int argc, char** argv) {
     opt.threads = threads;
     opt.quiet = quiet;
     opt.stop_after_step = stop_after;
+    opt.overwrite = overwrite;
     if (*info) {
       std::cout << info_case(cs);
       return kExitCompleted;
@@ -84,6 +89,9 @@ int main(int argc, char** argv) {
     if (*gen) return generate_case(cs, opt);
     install_signal_handlers();
     return run_case(cs, opt);
+  } catch (const UsageError& e) {
+    std::cerr << "pm2d: error: " << e.what() << "\n";
+    return kExitUsage;
   } catch (const InputError& e) {
     std::cerr << "pm2d: error: " << e.what() << "\n";
     return kExitFailed;

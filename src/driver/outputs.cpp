@@ -84,6 +84,15 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
     vtk_->particles.drop_after(t);
     vtk_->contacts.drop_after(t);
     vtk_->platens.drop_after(t);
+    if (world_->frame) {  // the bar and plate series, when the run wrote them
+      const std::string vdir = (fs::path(dir_) / "vtk").string();
+      for (const char* name : {"bars", "plates"}) {
+        if (!fs::exists(fs::path(vdir) / (std::string(name) + ".pvd"))) continue;
+        auto& series = name[0] == 'b' ? vtk_->bars : vtk_->plates;
+        series = std::make_unique<PvdSeries>(vdir, name);
+        series->drop_after(t);
+      }
+    }
     vtk_->index = static_cast<int>(c.vtk_frames);
     vtk_->last_step = c.vtk_last_step;
   }

@@ -6,9 +6,13 @@
 #include <chrono>
 #include <csignal>
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
 #include <omp.h>
+#include <regex>
+#include <sstream>
 
 #include "driver/measure.hpp"
 #include "driver/outputs.hpp"
@@ -235,18 +239,109 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
 
 }  // namespace
 
+namespace {
+
+// --- an earlier run in the output folder ---------------------------------------------------
+// curve.csv, bars.csv and the .pvd series are appended to, and resume takes the newest
+// checkpoint of the folder: a new run into a folder that holds an earlier one would continue
+// its files and mix its checkpoints. It is refused, unless --overwrite, which deletes exactly
+// the files a run writes (CASES.md §4) — nothing else of the folder (a user's notes, plots).
+// case.resolved.toml alone (a run that stopped at a case error) holds no result: it is
+// simply rewritten.
+
+bool is_run_vtk_file(const std::string& f) {
+  static const std::regex re(R"(^[A-Za-z0-9-]+(_[0-9]+\.vtu|\.pvd)$)");
+  return std::regex_match(f, re);
+}
+bool is_run_checkpoint_file(const std::string& f) {  // incl. rejected and temporary ones
+  static const std::regex re(R"(^\.?ckpt-[0-9]{12}\.pm2d(\.rejected|\.tmp\.[0-9]+)?$)");
+  return std::regex_match(f, re);
+}
+
+struct EarlierRun {
+  std::vector<fs::path> files;     ///< what --overwrite deletes
+  std::vector<std::string> what;   ///< for the message
+  std::size_t checkpoints = 0;     ///< loadable ones (ckpt-*.pm2d)
+  bool empty() const { return files.empty(); }
+};
+
+EarlierRun find_earlier_run(const fs::path& dir) {
+  EarlierRun r;
+  std::error_code ec;
+  for (const char* f : {"curve.csv", "bars.csv", "summary.json"})
+    if (fs::is_regular_file(dir / f, ec)) {
+      r.files.push_back(dir / f);
+      r.what.push_back(f);
+    }
+  const auto scan = [&](const char* sub, bool (*mine)(const std::string&)) {
+    std::size_t n = 0;
+    if (!fs::is_directory(dir / sub, ec)) return n;
+    for (const auto& e : fs::directory_iterator(dir / sub, ec))
+      if (mine(e.path().filename().string()) && !e.is_directory(ec)) {
+        r.files.push_back(e.path());
+        ++n;
+      }
+    return n;
+  };
+  const auto files = [](std::size_t n) { return fmt::format("{} file{}", n, n == 1 ? "" : "s"); };
+  if (const std::size_t n = scan("vtk", is_run_vtk_file)) r.what.push_back("vtk/ (" + files(n) + ")");
+  if (const std::size_t n = scan("checkpoints", is_run_checkpoint_file)) {
+    r.checkpoints = list_checkpoints(dir.string()).size();
+    r.what.push_back("checkpoints/ (" + files(n) + ")");
+  }
+  std::sort(r.files.begin(), r.files.end());
+  return r;
+}
+
+/// status and steps of DIR/summary.json ("" when there is none).
+std::pair<std::string, std::string> earlier_status(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string j = ss.str();
+  std::smatch st, steps;
+  std::pair<std::string, std::string> r;
+  if (std::regex_search(j, st, std::regex(R"re("status"\s*:\s*"([a-z]+)")re"))) r.first = st[1];
+  if (std::regex_search(j, steps, std::regex(R"re("steps"\s*:\s*([0-9]+))re"))) r.second = steps[1];
+  return r;
+}
+
+/// Refuses (UsageError) or, with opt.overwrite, clears an earlier run in opt.out_dir.
+void prepare_run_dir(const RunOptions& opt) {
+  const fs::path dir(opt.out_dir);
+  const EarlierRun r = find_earlier_run(dir);
+  if (r.empty()) return;
+  if (!opt.overwrite) {
+    const auto [status, steps] = earlier_status(dir);
+    std::string state;
+    if (!status.empty()) state = "; " + status + (steps.empty() ? "" : " at step " + steps);
+    const bool resumable = r.checkpoints > 0 && status != "completed";
+    throw UsageError(fmt::format(
+        "the output folder {} already holds a run ({}{}). A new run there would append to its curve.csv, "
+        "bars.csv and VTK series and mix its checkpoints with its own: {}add --overwrite to delete that run's "
+        "files and start again, or choose another folder with --out",
+        opt.out_dir, fmt::join(r.what, ", "), state,
+        resumable ? "continue that run with: " + resume_command(opt.out_dir) + "; or " : std::string()));
+  }
+  for (const fs::path& f : r.files) {
+    std::error_code ec;
+    if (!fs::remove(f, ec) && ec)
+      throw InputError(fmt::format("--overwrite: cannot delete {} of the earlier run: {}", f.string(), ec.message()));
+  }
+  for (const char* sub : {"vtk", "checkpoints"}) {  // only if nothing else is left in them
+    std::error_code ec;
+    if (fs::is_directory(dir / sub, ec) && fs::is_empty(dir / sub, ec)) fs::remove(dir / sub, ec);
+  }
+  if (!opt.quiet)
+    fmt::print(stderr, "pm2d: --overwrite: deleted the earlier run in {} ({})\n", opt.out_dir, fmt::join(r.what, ", "));
+}
+
+}  // namespace
+
 int run_case(const Case& cs, const RunOptions& opt) {
   set_threads(cs, opt);
+  prepare_run_dir(opt);
   fs::create_directories(opt.out_dir);
-  // A new run replaces an earlier one in the same folder: its appending outputs (curve.csv,
-  // the .pvd series) and its checkpoints must not be continued or resumed by mistake.
-  {
-    std::error_code ec;
-    fs::remove(fs::path(opt.out_dir) / "curve.csv", ec);
-    for (const char* series : {"particles", "contacts", "platens"})
-      fs::remove(fs::path(opt.out_dir) / "vtk" / (std::string(series) + ".pvd"), ec);
-    for (const auto& [step, path] : list_checkpoints(opt.out_dir)) fs::remove(path, ec);
-  }
   write_file_atomic((fs::path(opt.out_dir) / "case.resolved.toml").string(), resolved_toml(cs));
 
   World w = assemble(cs);
@@ -315,7 +410,14 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   // World back after construction: the resumed state is exactly the checkpointed one.
   World stored = w;
   Solver s(w);
+  // The Solver keeps a pointer to the frame module: that object stays, with the stored
+  // content moved into it.
+  CopyablePtr<FrameModule> live = std::move(w.frame);
   w = std::move(stored);
+  if (live) {
+    *live = std::move(*w.frame);
+    w.frame = std::move(live);
+  }
   s.rate = st.solver.rate;
   s.peak_stress = st.solver.peak_stress;
   s.disp_at_peak = st.solver.disp_at_peak;

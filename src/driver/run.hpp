@@ -18,9 +18,20 @@ struct RunOptions {
   /// Behave as if SIGTERM arrived during this step (checkpoint, exit 3); 0: never. For
   /// split-run tests (`--stop-after-step`, hidden from --help).
   std::uint64_t stop_after_step = 0;
+  /// `pm2d run --overwrite`: out_dir may hold an earlier run, whose files are deleted first.
+  bool overwrite = false;
+};
+
+/// A command line that cannot be carried out as given (exit code 2, kExitUsage), e.g. a
+/// `pm2d run` into a folder that holds an earlier run, without --overwrite.
+struct UsageError : InputError {
+  using InputError::InputError;
 };
 
 /// Runs the case; returns the exit code of CASES.md §3. Writes everything into out_dir.
+/// A folder that already holds a run (curve.csv, bars.csv, summary.json, VTK series or
+/// checkpoints) is refused with UsageError — a new run must neither append to its files nor
+/// mix checkpoints with it — unless opt.overwrite, which deletes those files first.
 int run_case(const Case& cs, const RunOptions& opt);
 
 /// `pm2d resume DIR`: continues the run in DIR from its newest valid checkpoint (falling

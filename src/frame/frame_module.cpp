@@ -459,6 +459,12 @@ std::string FrameModule::non_finite() const {
   return "";
 }
 
+void FrameModule::restore_derived(MassMode mode) {
+  batches_ = frame_element_batches(frame);
+  link.build_node_index(frame);
+  mass_mode_ = mode;
+}
+
 std::vector<std::string> FrameModule::modules() const {
   std::vector<std::string> m;
   m.push_back(fmt::format("frame({} bars, {} elements)", frame.bars.size(), frame.elements.size()));

@@ -145,6 +145,12 @@ class FrameModule {
   std::string non_finite() const;
   std::vector<std::string> modules() const;  ///< e.g. {"frame", "links", "plates"}
 
+  /// Checkpoint restore (src/io/checkpoint_sections.cpp): once the public stores below have
+  /// been read into a fresh module, rebuilds what is derived from them and not stored —
+  /// the even/odd element batches, the link node index (CSR) — and sets the mass mode
+  /// (from the case; the masses themselves are stored).
+  void restore_derived(MassMode mode);
+
   // ---- stores (public, like World's) ----
   FrameStore frame;            ///< nodes, elements, sections, bars (bar b = level b)
   FrameNodeTally node_tally;   ///< masses, initial positions, energy columns per node

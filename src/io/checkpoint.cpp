@@ -220,7 +220,8 @@ void decode_checkpoint(std::string_view bytes, const std::string& name, World& w
     }
     for (std::size_t k = 0; k < defs.size(); ++k)
       if (!seen[k] && (!defs[k].present || defs[k].present(fw)))
-        throw CheckpointError(fmt::format("section '{}' is missing", defs[k].tag));
+        throw CheckpointError(fmt::format("section '{}' is missing{}", defs[k].tag,
+                                          defs[k].needed_because ? fmt::format(" ({})", defs[k].needed_because) : ""));
     if (fw.step != raw.step)
       throw CheckpointError(fmt::format("header says step {}, run section says {}", raw.step, fw.step));
   } catch (const CheckpointError& e) {
@@ -323,6 +324,10 @@ CheckpointInfo inspect_checkpoint(const std::string& path) {
                        "curve rows {}, VTK frames {}{}\n",
                        w.P.size(), w.C.size(), w.WC.size(), w.walls.size(), st.curve.size(), st.out.curve_rows,
                        st.out.vtk_frames, st.completed ? ", run completed" : "");
+      if (w.frame)
+        o += fmt::format("frame     {} bar levels, {} nodes, {} elements, {} links, {} plates\n",
+                         w.frame->frame.bars.size(), w.frame->frame.nodes.size(), w.frame->frame.elements.size(),
+                         w.frame->link.size(), w.frame->plates.size());
       o += fmt::format("case      {} ({})\n", w.cs.run.name, w.cs.source_file);
       info.valid = true;
     } catch (const CheckpointError& e) {

@@ -25,6 +25,8 @@ struct CheckpointSectionDef {
   void (*read)(World& w, RunState& st, ByteReader& in);
   /// nullptr: always present.
   bool (*present)(const World& w);
+  /// Why a present section is needed, for the "missing" message (nullptr: nothing to add).
+  const char* needed_because = nullptr;
 };
 
 std::span<const CheckpointSectionDef> checkpoint_sections();

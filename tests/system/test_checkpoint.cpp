@@ -3,7 +3,10 @@
 // process, at another thread count, ends in the state of the uninterrupted run (same
 // state_hash) with byte-identical curve.csv and VTK series. Bad checkpoints are rejected
 // with a message saying what is wrong, leave the World untouched, and resume falls back to
-// the previous valid one; a failing write leaves the previous checkpoint valid.
+// the previous valid one; a failing write leaves the previous checkpoint valid. Reinforced
+// runs carry the frame module (bars, links, plates) and continue bars.csv; a frame section
+// that does not match its case is rejected. A new run into a folder holding an earlier run is
+// refused unless --overwrite, which replaces that run's files and nothing else.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -18,12 +21,14 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
 
 #include "driver/measure.hpp"
+#include "frame/frame_module.hpp"
 #include "io/checkpoint.hpp"
 #include "support.hpp"
 
@@ -80,6 +85,17 @@ std::vector<std::string> case_args(const fs::path& out, std::vector<std::string>
                                 "--set", "run.max_steps=1200", "--set", "output.every_steps=50",
                                 "--set", "output.vtk=true", "--set", "output.vtk_every_steps=300",
                                 "--set", "checkpoint.every_steps=300", "--set", "checkpoint.keep=10"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+/// The reinforced scene (one connector with links and end plates), same schedule as above.
+std::vector<std::string> bar_args(const fs::path& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a = {"run", case_path("quick/bar-block.toml"), "--out", out.string(), "--quiet",
+                                "--set", "loading.rate=1e-6", "--set", "run.max_steps=1200",
+                                "--set", "output.every_steps=50", "--set", "output.vtk=true",
+                                "--set", "output.vtk_every_steps=300", "--set", "checkpoint.every_steps=300",
+                                "--set", "checkpoint.keep=10"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -150,6 +166,42 @@ Case tiny_case() {
   return cs;
 }
 
+Case bar_case() {
+  Case cs = load_case(case_path("quick/bar-block.toml"));
+  cs.loading.rate = 1e-6;
+  return cs;
+}
+
+/// BYTES (a valid checkpoint) without the sections tagged DROP: a well-formed file (header
+/// count and checksum updated) of a writer that did not know those sections.
+std::string drop_sections(const std::string& bytes, const std::vector<std::string>& drop) {
+  auto u32 = [&](std::size_t at) { std::uint32_t v; std::memcpy(&v, bytes.data() + at, 4); return v; };
+  auto u64 = [&](std::size_t at) { std::uint64_t v; std::memcpy(&v, bytes.data() + at, 8); return v; };
+  std::string head = bytes.substr(0, 36), body;
+  std::uint32_t kept = 0;
+  std::size_t pos = 36;
+  for (std::uint32_t k = 0, n = u32(20); k < n; ++k) {
+    const std::uint32_t tl = u32(pos);
+    const std::string tag = bytes.substr(pos + 4, tl);
+    const std::size_t end = pos + 4 + tl + 16 + u64(pos + 4 + tl);
+    if (std::find(drop.begin(), drop.end(), tag) == drop.end()) {
+      body += bytes.substr(pos, end - pos);
+      ++kept;
+    }
+    pos = end;
+  }
+  std::memcpy(head.data() + 20, &kept, 4);
+  const auto c = static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(head.data()), 32));
+  std::memcpy(head.data() + 32, &c, 4);
+  return head + body;
+}
+
+/// Removes the last row of every column of a field-table store.
+template <class Store>
+void pop_row(Store& s) {
+  s.for_each_field([](const char*, auto& col, unsigned) { col.pop_back(); });
+}
+
 }  // namespace
 
 TEST(CheckpointLayout, Guards) {
@@ -160,6 +212,113 @@ TEST(CheckpointLayout, Guards) {
       << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
   EXPECT_EQ(sizeof(Solver), 656u)
       << "Solver changed: if the new member is run state, add it to SolverState (io/checkpoint.hpp)";
+  // Its stores have field tables; level_heights, the bars and sections and the derived
+  // members (restore_derived) are handled by hand in write_frame/read_frame.
+  EXPECT_EQ(sizeof(FrameModule), 1280u)
+      << "FrameModule changed: store the new member in write_frame/read_frame or rebuild it in restore_derived";
+}
+
+TEST(CheckpointFormat, ReinforcedRoundTripRestoresTheExactState) {
+  Threads t(1);
+  World w = assemble(bar_case());
+  Solver s(w);
+  for (int i = 0; i < 300; ++i) s.step();
+  ASSERT_TRUE(w.frame);
+  ASSERT_GT(w.frame->link.size(), 0);
+  ASSERT_EQ(w.frame->plates.size(), 2);
+  const std::string bytes = encode_checkpoint(w, RunState{});
+  World r;
+  RunState rs;
+  decode_checkpoint(bytes, "memory", r, rs);
+  ASSERT_TRUE(r.frame);
+  EXPECT_EQ(state_hash(r), state_hash(w));
+  EXPECT_EQ(r.frame->link.size(), w.frame->link.size());
+  EXPECT_EQ(r.walls.size(), w.walls.size());
+  // Derived, not stored: rebuilt by the reader.
+  EXPECT_EQ(r.frame->link.node_begin, w.frame->link.node_begin);
+  EXPECT_EQ(r.frame->link.node_item, w.frame->link.node_item);
+  EXPECT_EQ(r.frame->bar_rows(r)[0].axial_stress_MPa, w.frame->bar_rows(w)[0].axial_stress_MPa);
+  EXPECT_EQ(encode_checkpoint(r, rs), bytes) << "encoding is a function of the state";
+}
+
+TEST(CheckpointFormat, FrameThatDoesNotMatchTheCaseIsRejected) {
+  Threads t(1);
+  World w = assemble(bar_case());
+  Solver s(w);
+  for (int i = 0; i < 50; ++i) s.step();
+  const std::size_t links = static_cast<std::size_t>(w.frame->link.size());
+  World target = assemble(tiny_case());
+  RunState tst;
+  tst.solver.rate = 42;
+  const std::string before = state_hash(target);
+
+  struct Variant {
+    std::string what, bytes, message;
+  };
+  std::vector<Variant> v;
+  v.push_back({"bars in the case, no frame sections in the file",
+               drop_sections(encode_checkpoint(w, {}), {"frame", "links", "plates"}),
+               "section 'frame' is missing (the case has bars"});
+  v.push_back({"no links section", drop_sections(encode_checkpoint(w, {}), {"links"}), "section 'links' is missing"});
+  {
+    World x = assemble(tiny_case());
+    x.frame = w.frame;
+    v.push_back({"a frame in the file, no bars in the case", encode_checkpoint(x, {}), "its case has no bars"});
+  }
+  {
+    World x = w;
+    pop_row(x.frame->frame.nodes);
+    v.push_back({"a node less", encode_checkpoint(x, {}), "20 frame nodes, the case's bars have 21"});
+  }
+  {
+    World x = w;
+    pop_row(x.frame->link);
+    v.push_back({"a link less", encode_checkpoint(x, {}),
+                 fmt::format("{} bar–particle links, the case links {} particles", links - 1, links)});
+  }
+  {
+    World x = w;
+    std::swap(x.frame->link.e.front(), x.frame->link.e.back());
+    v.push_back({"a link on another element", encode_checkpoint(x, {}), "link 0 ties particle"});
+  }
+  {
+    World x = w;
+    x.cs.bars.elements = 10;
+    v.push_back({"other elements per bar", encode_checkpoint(x, {}),
+                 "bar level 1 has 20 elements and 21 nodes, the case has 10 elements per bar"});
+  }
+  {
+    World x = w;
+    x.cs.bars.levels = {0.031};
+    v.push_back({"another level", encode_checkpoint(x, {}), "bar level 1 is at 0.03 m, the case puts it at 0.031 m"});
+  }
+  {
+    World x = w;
+    x.cs.bars.diameter = 0.016;
+    v.push_back({"another bar section", encode_checkpoint(x, {}), "the section of bar level 1 differs"});
+  }
+  {
+    World x = w;
+    x.cs.bars.bond = BondKind::None;
+    v.push_back({"links without bond", encode_checkpoint(x, {}), "the case links 0 particles"});
+  }
+  {
+    World x = w;
+    x.cs.bars.plates = false;
+    v.push_back({"plates the case does not have", encode_checkpoint(x, {}), "2 end plates, the case has 0"});
+  }
+  for (const Variant& c : v) {
+    try {
+      decode_checkpoint(c.bytes, "f.pm2d", target, tst);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << c.what << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("f.pm2d"), std::string::npos) << "names the file: " << e.what();
+    }
+    EXPECT_EQ(state_hash(target), before) << c.what;
+    EXPECT_EQ(tst.solver.rate, 42) << c.what;
+    EXPECT_FALSE(target.frame) << c.what;
+  }
 }
 
 TEST(CheckpointFormat, RoundTripRestoresTheExactState) {
@@ -418,4 +577,113 @@ TEST_F(Checkpoint, AdaptiveLoadingControlStateSurvivesTheSplit) {
   EXPECT_EQ(summary_key(d, "state_hash"), summary_key(r, "state_hash"));
   EXPECT_EQ(slurp(d / "curve.csv"), slurp(r / "curve.csv"));
   EXPECT_NE(slurp(r / "curve.csv"), ref_.curve) << "the adaptive control changed nothing?";
+}
+
+TEST_F(Checkpoint, ReinforcedSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupted) {
+  const fs::path r = kRoot / "bars-ref", stopped = kRoot / "bars-stopped";
+  ASSERT_EQ(run_pm2d(bar_args(r), kRoot / "bars-ref.log"), 0) << slurp(kRoot / "bars-ref.log");
+  const std::string bars = slurp(r / "bars.csv"), curve = slurp(r / "curve.csv"), hash = summary_key(r, "state_hash");
+  // A meaningful reference: links, one bars.csv row per curve row, a bar stress that changes.
+  EXPECT_NE(summary_key(r, "bar_links"), "0");
+  EXPECT_EQ(std::count(bars.begin(), bars.end(), '\n'), std::count(curve.begin(), curve.end(), '\n'));
+  ASSERT_GT(std::count(bars.begin(), bars.end(), '\n'), 20);
+  std::set<std::string> stresses;
+  std::istringstream lines(bars);
+  for (std::string line; std::getline(lines, line);) stresses.insert(line.substr(line.rfind(',') + 1));
+  EXPECT_GT(stresses.size(), 10u) << bars;
+
+  ASSERT_EQ(run_pm2d(bar_args(stopped, {"--stop-after-step", "600"}), kRoot / "bars-stopped.log"), 3)
+      << slurp(kRoot / "bars-stopped.log");
+  {
+    World w;
+    RunState st;
+    load_checkpoint(ckpt(stopped, 600).string(), w, st);
+    ASSERT_TRUE(w.frame) << "the checkpoint carries the frame module";
+    EXPECT_GT(w.frame->link.size(), 0);
+  }
+  auto expect_as_ref = [&](const fs::path& d) {
+    EXPECT_EQ(summary_key(d, "status"), "completed");
+    EXPECT_EQ(summary_key(d, "state_hash"), hash);
+    EXPECT_TRUE(slurp(d / "curve.csv") == curve) << "curve.csv differs";
+    EXPECT_TRUE(slurp(d / "bars.csv") == bars) << "bars.csv differs:\n--- uninterrupted\n" << bars << "--- resumed\n"
+                                               << slurp(d / "bars.csv");
+    for (const char* f : {"vtk/bars.pvd", "vtk/plates.pvd", "vtk/particles.pvd", "vtk/bars_000004.vtu",
+                          "vtk/plates_000004.vtu"}) {
+      EXPECT_FALSE(slurp(r / f).empty()) << f;
+      EXPECT_TRUE(slurp(d / f) == slurp(r / f)) << f << " differs";
+    }
+  };
+  for (const char* threads : {"1", "2"}) {
+    const fs::path d = kRoot / (std::string("bars-split-t") + threads);
+    fs::copy(stopped, d, fs::copy_options::recursive);
+    ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", threads, "--quiet"}, d.string() + ".log"), 0)
+        << slurp(d.string() + ".log");
+    expect_as_ref(d);
+  }
+  // Crashed after writing rows, bar rows and frames past its newest remaining checkpoint.
+  const fs::path c = kRoot / "bars-crashed";
+  fs::copy(r, c, fs::copy_options::recursive);
+  fs::remove(ckpt(c, 1200));
+  fs::remove(ckpt(c, 900));
+  fs::remove(c / "summary.json");
+  ASSERT_EQ(run_pm2d({"resume", c.string(), "--threads", "2", "--quiet"}, kRoot / "bars-crashed.log"), 0)
+      << slurp(kRoot / "bars-crashed.log");
+  expect_as_ref(c);
+  // Run again over the reference: bars.csv is replaced, not appended to.
+  ASSERT_EQ(run_pm2d(bar_args(r, {"--overwrite"}), kRoot / "bars-again.log"), 0) << slurp(kRoot / "bars-again.log");
+  expect_as_ref(r);
+}
+
+TEST_F(Checkpoint, NewRunIntoAFolderHoldingARunIsRefused) {
+  // A completed run: nothing to resume; --overwrite or another folder.
+  const fs::path d = kRoot / "rerun";
+  fs::copy(ref_dir_, d, fs::copy_options::recursive);
+  const auto before = snapshot(d);
+  EXPECT_EQ(run_pm2d(case_args(d), kRoot / "rerun.log"), 2);
+  const std::string log = slurp(kRoot / "rerun.log");
+  for (const std::string& s : {d.string(), std::string("already holds a run"), std::string("curve.csv"),
+                              std::string("checkpoints/"), std::string("completed at step 1200"),
+                              std::string("--overwrite")})
+    EXPECT_NE(log.find(s), std::string::npos) << s << " in\n" << log;
+  EXPECT_EQ(log.find("pm2d resume"), std::string::npos) << "a completed run has nothing to resume:\n" << log;
+  EXPECT_TRUE(snapshot(d) == before) << "a refused run changed the folder";
+
+  // An interrupted one: the message says how to continue it.
+  const fs::path s = stopped_copy("rerun-stopped");
+  const auto before_s = snapshot(s);
+  EXPECT_EQ(run_pm2d(case_args(s), kRoot / "rerun-stopped.log"), 2);
+  const std::string log_s = slurp(kRoot / "rerun-stopped.log");
+  EXPECT_NE(log_s.find("interrupted at step 600"), std::string::npos) << log_s;
+  EXPECT_NE(log_s.find("continue that run with: pm2d resume " + fs::absolute(s).string()), std::string::npos) << log_s;
+  EXPECT_TRUE(snapshot(s) == before_s);
+
+  // A folder without run outputs (a case.resolved.toml left by a case error, other files) is fine.
+  const fs::path e = kRoot / "rerun-empty";
+  fs::create_directories(e);
+  spit(e / "case.resolved.toml", "left by a run that stopped at a case error\n");
+  spit(e / "notes.txt", "mine\n");
+  ASSERT_EQ(run_pm2d(case_args(e, {"--set", "output.vtk=false"}), kRoot / "rerun-empty.log"), 0)
+      << slurp(kRoot / "rerun-empty.log");
+  EXPECT_EQ(summary_key(e, "state_hash"), ref_.hash);
+  EXPECT_EQ(slurp(e / "notes.txt"), "mine\n");
+}
+
+TEST_F(Checkpoint, OverwriteReplacesTheEarlierRunAndNothingElse) {
+  const fs::path d = stopped_copy("overwrite");
+  // Files of the earlier run that the new one would not rewrite itself, and files of the user.
+  fs::copy_file(ckpt(d, 600), ckpt(d, 5000));
+  spit(ckpt(d, 300).string() + ".rejected", "x");
+  fs::copy_file(d / "vtk" / "particles_000000.vtu", d / "vtk" / "particles_000042.vtu");
+  spit(d / "notes.txt", "mine\n");
+  spit(d / "vtk" / "view.pvsm", "mine\n");
+  ASSERT_EQ(run_pm2d(case_args(d, {"--overwrite"}), kRoot / "overwrite.log"), 0) << slurp(kRoot / "overwrite.log");
+  expect_same(ref_, outcome(d));
+  EXPECT_EQ(summary_key(d, "status"), "completed");
+  std::vector<std::uint64_t> steps;
+  for (const auto& [step, path] : list_checkpoints(d.string())) steps.push_back(step);
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{1200, 900, 600, 300}));
+  EXPECT_FALSE(fs::exists(ckpt(d, 300).string() + ".rejected"));
+  EXPECT_FALSE(fs::exists(d / "vtk" / "particles_000042.vtu"));
+  EXPECT_EQ(slurp(d / "notes.txt"), "mine\n");
+  EXPECT_EQ(slurp(d / "vtk" / "view.pvsm"), "mine\n");
 }
