@@ -221,7 +221,17 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
     status = "failed";
     code = kExitFailed;
     message = e.what();
-    unstable = true;  // no checkpoint, no final frame of a diverged state
+    unstable = true;  // no resumable checkpoint, no final VTK frame of a diverged state
+    // For diagnosis (MODEL.md §5): the diverged state, under a name resume and pruning
+    // never take (the last good ckpt-*.pm2d stays the one to resume from).
+    const fs::path diag = fs::path(opt.out_dir) / "checkpoints" / fmt::format("unstable-{:012d}.pm2d", w.step);
+    try {
+      fs::create_directories(diag.parent_path());
+      write_checkpoint(diag.string(), w, state(false));
+      message += fmt::format("; the state at that step is in {} (pm2d inspect-checkpoint; not resumable)", diag.string());
+    } catch (const std::exception& we) {
+      message += fmt::format("; the diagnosis checkpoint could not be written ({})", we.what());
+    }
   }
   prog.update(s, step_seconds, true);
   prog.done();
@@ -254,7 +264,7 @@ bool is_run_vtk_file(const std::string& f) {
   return std::regex_match(f, re);
 }
 bool is_run_checkpoint_file(const std::string& f) {  // incl. rejected and temporary ones
-  static const std::regex re(R"(^\.?ckpt-[0-9]{12}\.pm2d(\.rejected|\.tmp\.[0-9]+)?$)");
+  static const std::regex re(R"(^\.?(ckpt|unstable)-[0-9]{12}\.pm2d(\.rejected|\.tmp\.[0-9]+)?$)");
   return std::regex_match(f, re);
 }
 

@@ -687,3 +687,38 @@ TEST_F(Checkpoint, OverwriteReplacesTheEarlierRunAndNothingElse) {
   EXPECT_EQ(slurp(d / "notes.txt"), "mine\n");
   EXPECT_EQ(slurp(d / "vtk" / "view.pvsm"), "mine\n");
 }
+
+// MODEL.md §5: a run stopped by the stability guard writes the diverged state for diagnosis,
+// under a name resume never takes, and keeps its last good checkpoint for resume.
+TEST_F(Checkpoint, UnstableRunWritesADiagnosisCheckpointAndKeepsTheLastGoodOne) {
+  const fs::path d = kRoot / "unstable";
+  // Density scaling at s = 1: beyond what the translation–rotation coupling allows (MODEL.md
+  // §2.6), caught by the guard at its first check (step 100); a checkpoint every 50 steps
+  // gives a good one before.
+  ASSERT_EQ(run_pm2d(case_args(d, {"--set", "solver.safety=1", "--set", "checkpoint.every_steps=50",
+                                   "--set", "output.vtk=false"}),
+                     kRoot / "unstable.log"), 1)
+      << slurp(kRoot / "unstable.log");
+  EXPECT_EQ(summary_key(d, "status"), "failed");
+  const std::string msg = slurp(d / "summary.json");
+  EXPECT_NE(msg.find("step"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unstable-"), std::string::npos) << "the message names the diagnosis file: " << msg;
+  std::vector<fs::path> diag;
+  for (const auto& e : fs::directory_iterator(d / "checkpoints"))
+    if (e.path().filename().string().rfind("unstable-", 0) == 0) diag.push_back(e.path());
+  ASSERT_EQ(diag.size(), 1u);
+  // The diagnosis file is a readable checkpoint (inspect-checkpoint accepts it) ...
+  EXPECT_EQ(run_pm2d({"inspect-checkpoint", diag[0].string()}, kRoot / "unstable-inspect.log"), 0)
+      << slurp(kRoot / "unstable-inspect.log");
+  // ... but not one resume takes: it continues from the last good ckpt-*.pm2d, before the
+  // divergence.
+  const auto good = list_checkpoints(d.string());
+  ASSERT_FALSE(good.empty()) << "a checkpoint was due before the guard stopped the run";
+  for (const auto& [step, path] : good) EXPECT_EQ(fs::path(path).filename().string().rfind("ckpt-", 0), 0u) << path;
+  EXPECT_LT(good.front().first, std::stoull(diag[0].filename().string().substr(9, 12)));
+  // A new run over it is refused as for any earlier run, and --overwrite clears the file too.
+  EXPECT_EQ(run_pm2d(case_args(d, {"--set", "output.vtk=false"}), kRoot / "unstable-again.log"), 2);
+  EXPECT_EQ(run_pm2d(case_args(d, {"--set", "output.vtk=false", "--overwrite"}), kRoot / "unstable-over.log"), 0)
+      << slurp(kRoot / "unstable-over.log");
+  EXPECT_FALSE(fs::exists(diag[0]));
+}
