@@ -25,3 +25,6 @@ endforeach()
 add_test(NAME tools.calibrate_selftest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_selftest.py $<TARGET_FILE:pm2d>)
 set_tests_properties(tools.calibrate_selftest PROPERTIES LABELS tools TIMEOUT 300)
+add_test(NAME tools.study_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/study_test.py $<TARGET_FILE:pm2d>)
+set_tests_properties(tools.study_test PROPERTIES LABELS tools TIMEOUT 300)

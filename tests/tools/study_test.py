@@ -1,0 +1,304 @@
+#!/usr/bin/python3
+"""ctest: tools/study end to end on the quick wall, with the real pm2d (argv[1]).
+
+Runs urm and l2-sb of the quick matrix, each limited to a few thousand steps, and checks:
+ 1. a bad --only name is a usage error (exit 2) that names it and lists the matrix;
+ 2. the runs complete (through GNU parallel when it is installed, else the process pool),
+    and summary.csv / summary.md have every column filled, with values equal to each run's
+    summary.json and recomputed here from its curve.csv and bars.csv;
+ 3. a second call skips both runs (no pm2d started, outputs untouched);
+ 4. both runs stopped with SIGTERM mid-way: exit 3 with checkpoints; the next call resumes
+    them (not restarts) at another thread count, and they end with the state hash, curve.csv
+    and bars.csv of the uninterrupted runs;
+ 5. --slurm writes a job-array script for the selected runs that bash accepts, and one array
+    task run here as Slurm would completes its run; a changed case starts that run again; a
+    run locked by another process is left alone;
+ 6. --collect writes the plots, --report the README block.
+Exit code = verdict.
+"""
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+pm2d = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build", "pm2d"))
+tool = os.path.join(root, "tools", "study")
+py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+STEPS = 3000          # per run (quick wall: rows every 500 steps)
+work = tempfile.mkdtemp(prefix="pm2d-study-test-")
+failures = []
+checks = 0
+
+
+def check(cond, what):
+    global checks
+    checks += 1
+    print(("ok    " if cond else "FAIL  ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+    return cond
+
+
+def study(*args, timeout=600):
+    cmd = [py, tool, "--pm2d", pm2d, *args]
+    print("$ " + " ".join(cmd), flush=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    sys.stdout.write("".join("  | " + line + "\n" for line in (r.stdout + r.stderr).splitlines()[-25:]))
+    return r
+
+
+def jload(p):
+    with open(p) as f:
+        return json.load(f)
+
+
+def rows_of(p):
+    with open(p, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def num(x):
+    return float(x)
+
+
+def close(a, b, rel=1e-12):
+    return abs(a - b) <= rel * max(1.0, abs(a), abs(b))
+
+
+def finish():
+    print(f"{checks - len(failures)} passed, {len(failures)} failed")
+    for f in failures:
+        print("  failed: " + f)
+    if not failures:
+        shutil.rmtree(work, ignore_errors=True)
+    else:
+        print(f"outputs kept in {work}")
+    sys.exit(0 if not failures else 1)
+
+
+have_parallel = shutil.which("parallel") is not None
+A = os.path.join(work, "A")
+common = ["--quick", "--only", "urm,l2-sb", "--max-steps", str(STEPS), "--out", A, "--no-plots"]
+
+# 1. bad --only name
+r = study("--quick", "--only", "urm,l9-xx", "--out", os.path.join(work, "bad"))
+check(r.returncode == 2, f"bad --only name: exit 2 (got {r.returncode})")
+check("l9-xx" in r.stderr and "unknown" in r.stderr and "l2-sb" in r.stderr,
+      "bad --only name: the message names it and lists the matrix")
+check(not os.path.exists(os.path.join(work, "bad", "urm")), "bad --only name: nothing run")
+
+# 2. two runs, two at a time with one thread each
+executor = "parallel" if have_parallel else "pool"
+print(f"executor for the first study call: {executor}"
+      + ("" if have_parallel else " (GNU parallel not installed: its path is not tested)"))
+t0 = time.time()
+r = study(*common, "--jobs", "2", "--threads", "1", "--executor", executor)
+print(f"  ({time.time() - t0:.1f} s)")
+if not check(r.returncode == 0, f"first call: exit 0 (got {r.returncode})"):
+    finish()
+check(("GNU parallel" in r.stdout) == have_parallel, f"first call went through {executor}")
+S = {}
+for n in ("urm", "l2-sb"):
+    S[n] = jload(os.path.join(A, n, "summary.json"))
+    check(S[n]["status"] == "completed" and S[n]["steps"] == STEPS,
+          f"{n}: completed after {STEPS} steps (status {S[n]['status']}, steps {S[n]['steps']})")
+    check(S[n]["threads"] == 1, f"{n}: ran with --threads 1 (summary threads {S[n]['threads']})")
+    case = open(os.path.join(A, "cases", n + ".toml")).read()
+    check(f"run.max_steps = {STEPS}" in case and "quick.toml" in case and f"walls/{n}.toml" in case,
+          f"{n}: the study case has the base, the quick overrides and max_steps")
+check(S["l2-sb"]["bar_links"] > 0 and S["urm"]["bar_links"] == 0, "bars only in l2-sb")
+check(S["urm"]["particles"] == S["l2-sb"]["particles"], "urm and l2-sb share the assembly (same particles)")
+
+# summary.csv / summary.md against summary.json, curve.csv, bars.csv
+table = rows_of(os.path.join(A, "summary.csv"))
+check([t["name"] for t in table] == ["urm", "l2-sb"], "summary.csv: one row per run, matrix order")
+expected_cols = ["name", "status", "layout", "bond", "plates", "d_mm", "peak_stress_MPa", "peak_is_lower_bound",
+                 "increase_over_urm_pct",
+                 "disp_at_peak_mm", "E_initial_GPa", "disp_80_mm", "ductility", "ductility_is_lower_bound",
+                 "bar_max_abs_stress_MPa", "cracks_at_peak", "cracked_in_compression_at_peak", "cracks_at_end",
+                 "cracked_in_compression_at_end", "final_disp_mm", "steps", "wall_seconds"]
+header = list(table[0].keys()) if table else []
+check(all(c in header for c in expected_cols), f"summary.csv has the CASES.md §2 columns "
+      f"(missing: {[c for c in expected_cols if c not in header]})")
+check(all(v not in ("", None) for t in table for v in t.values()), "summary.csv: every cell filled")
+for t in table:
+    n, s = t["name"], S.get(t["name"])
+    if s is None:
+        continue
+    check(t["status"] == s["status"], f"{n}: status")
+    for k in ("peak_stress_MPa", "disp_at_peak_mm", "wall_seconds"):
+        check(close(num(t[k]), s[k]), f"{n}: {k} {t[k]} = summary.json {s[k]}")
+    check(int(t["steps"]) == s["steps"], f"{n}: steps")
+    inc = 100.0 * (s["peak_stress_MPa"] / S["urm"]["peak_stress_MPa"] - 1.0)
+    check(close(num(t["increase_over_urm_pct"]), inc, 1e-9), f"{n}: increase over urm {t['increase_over_urm_pct']} = {inc}")
+    cur = rows_of(os.path.join(A, n, "curve.csv"))
+    check(int(cur[-1]["step"]) == STEPS, f"{n}: curve.csv ends at step {STEPS}")
+    disp = [num(c["disp_mm"]) for c in cur]
+    ip = min(range(len(cur)), key=lambda i: abs(disp[i] - s["disp_at_peak_mm"]))
+    cracks = lambda c: int(num(c["cracks_tensile"]) + num(c["cracks_shear"]))  # noqa: E731
+    check(int(t["cracks_at_peak"]) == cracks(cur[ip]) and int(t["cracks_at_end"]) == cracks(cur[-1]),
+          f"{n}: crack counts at peak / end from curve.csv ({t['cracks_at_peak']}, {t['cracks_at_end']})")
+    check(int(t["cracked_in_compression_at_end"]) == int(num(cur[-1]["cracked_in_compression"])),
+          f"{n}: cracked in compression at the end")
+    check(close(num(t["final_disp_mm"]), s.get("final_disp_mm", disp[-1])), f"{n}: final displacement")
+    stress = [num(c["stress_MPa"]) for c in cur]
+    k = max(range(len(stress)), key=lambda i: stress[i])
+    d80 = None
+    for i in range(k + 1, len(stress)):
+        if stress[i] <= 0.8 * stress[k]:
+            a, b = stress[i - 1], stress[i]
+            d80 = disp[i - 1] + (a - 0.8 * stress[k]) / (a - b) * (disp[i] - disp[i - 1])
+            break
+    at_peak = stress[-1] >= 0.98 * stress[k]
+    check(t["peak_is_lower_bound"] == ("true" if at_peak else "false"),
+          f"{n}: still-at-peak flag {t['peak_is_lower_bound']}")
+    check(t["ductility_is_lower_bound"] == ("false" if d80 is not None else "true"),
+          f"{n}: ductility lower-bound flag {t['ductility_is_lower_bound']}")
+    check(close(num(t["disp_80_mm"]), d80 if d80 is not None else disp[-1], 1e-9)
+          and close(num(t["ductility"]), num(t["disp_80_mm"]) / s["disp_at_peak_mm"], 1e-9),
+          f"{n}: δ80 {t['disp_80_mm']} and ductility {t['ductility']}")
+    if n == "urm":
+        check(t["layout"] == "-" and t["bar_max_abs_stress_MPa"] == "-" and t["bar_level1_max_abs_stress_MPa"] == "-",
+              "urm: no bar columns")
+    else:
+        check((t["layout"], t["bond"], t["plates"], num(t["d_mm"])) == ("L2", "strong", "yes", 12.0),
+              f"l2-sb: layout {t['layout']}, bond {t['bond']}, plates {t['plates']}, d {t['d_mm']}")
+        bars = rows_of(os.path.join(A, n, "bars.csv"))
+        for lev, h in ((1, 0.30), (2, 0.90)):
+            st = [num(b["axial_stress_MPa"]) for b in bars if int(b["level"]) == lev]
+            m = max(st, key=abs) if st else None
+            check(st and close(num(t[f"bar_level{lev}_max_abs_stress_MPa"]), m)
+                  and close(num(t[f"bar_level{lev}_height_m"]), h),
+                  f"l2-sb: bar level {lev} at {h} m, largest mid-span stress {t[f'bar_level{lev}_max_abs_stress_MPa']}"
+                  f" = bars.csv {m}")
+        check(t["bar_level3_max_abs_stress_MPa"] == "-", "l2-sb: no third bar level")
+md = open(os.path.join(A, "summary.md")).read().splitlines()
+mrows = [ln for ln in md if ln.startswith("| ") and not ln.startswith("| run ")]
+hdr = next((ln for ln in md if ln.startswith("| run ")), "")
+ncol = hdr.count("|") - 1
+check(len(mrows) == 2 and all(ln.count("|") - 1 == ncol for ln in mrows) and ncol == len(expected_cols),
+      f"summary.md: 2 rows of {len(expected_cols)} cells ({ncol} in the header)")
+check(all(c.strip() for ln in mrows for c in ln.strip("|").split("|")), "summary.md: every cell filled")
+for ln in mrows:
+    n = ln.split("|")[1].strip()
+    if n in S:
+        check(re.search(rf"\| (≥ )?{S[n]['peak_stress_MPa']:.4f} \|", ln) is not None,
+              f"summary.md {n}: peak {S[n]['peak_stress_MPa']:.4f}")
+
+# 3. a second call skips both
+mt = {n: os.path.getmtime(os.path.join(A, n, "summary.json")) for n in S}
+inv = {n: len(jload(os.path.join(A, "logs", n + ".runs.json"))["invocations"]) for n in S}
+r = study(*common, "--jobs", "2", "--threads", "1", "--executor", "pool")
+check(r.returncode == 0, f"second call: exit 0 (got {r.returncode})")
+for n in S:
+    check(f"{n}: skip (completed" in r.stdout, f"second call: {n} skipped")
+    check(os.path.getmtime(os.path.join(A, n, "summary.json")) == mt[n]
+          and len(jload(os.path.join(A, "logs", n + ".runs.json"))["invocations"]) == inv[n],
+          f"second call: {n} not run again")
+
+# 4. interrupt both runs with SIGTERM (process pool), then resume them at another thread
+#    count (GNU parallel when installed)
+B = os.path.join(work, "B")
+cmdB = ["--quick", "--only", "urm,l2-sb", "--max-steps", str(STEPS), "--out", B, "--no-plots", "--jobs", "2"]
+full = [py, tool, "--pm2d", pm2d, *cmdB, "--threads", "1", "--executor", "pool"]
+print("$ " + " ".join(full) + "   (SIGTERM once both curve.csv pass step 1000)", flush=True)
+p = subprocess.Popen(full, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def last_step(n):
+    try:
+        with open(os.path.join(B, n, "curve.csv")) as f:
+            last = f.read().splitlines()[-1].split(",")[0]
+        return int(last) if last.isdigit() else 0
+    except (OSError, IndexError):
+        return 0
+
+
+t0 = time.time()
+sent = False
+while p.poll() is None and time.time() - t0 < 300:
+    if min(last_step(n) for n in S) >= 1000:
+        p.send_signal(signal.SIGTERM)
+        sent = True
+        break
+    time.sleep(0.05)
+out, _ = p.communicate(timeout=300)
+sys.stdout.write("".join("  | " + line + "\n" for line in out.splitlines()[-8:]))
+check(sent, "interrupt: SIGTERM sent while both runs were going")
+check(p.returncode == 3, f"interrupt: study exits 3 (got {p.returncode})")
+stopped = {}
+for n in S:
+    sp = os.path.join(B, n, "summary.json")
+    sb = jload(sp) if os.path.exists(sp) else {}
+    stopped[n] = sb.get("steps")
+    ckd = os.path.join(B, n, "checkpoints")
+    ck = sorted(os.listdir(ckd)) if os.path.isdir(ckd) else []
+    check(sb.get("status") == "interrupted" and 0 < sb.get("steps", 0) < STEPS and ck,
+          f"interrupt {n}: summary status {sb.get('status')} at step {sb.get('steps')}, checkpoints {ck}")
+r = study(*cmdB, "--threads", "2", "--executor", executor)
+check(r.returncode == 0, f"resume call ({executor}): exit 0 (got {r.returncode})")
+for n in S:
+    m = re.search(rf"{n}: resume from checkpoint step (\d+)", r.stdout)
+    check(m is not None and int(m.group(1)) == stopped[n], f"resume call: {n} resumed from step {stopped[n]}")
+    modes = [i["mode"] for i in jload(os.path.join(B, "logs", n + ".runs.json"))["invocations"]]
+    check(modes == ["run", "resume"], f"resume call: {n} invocations {modes}")
+    sb2 = jload(os.path.join(B, n, "summary.json"))
+    check(sb2["status"] == "completed" and sb2["steps"] == STEPS and sb2["threads"] == 2,
+          f"resumed {n} completed at 2 threads")
+    check(sb2["state_hash"] == S[n]["state_hash"],
+          f"resumed {n}: state hash {sb2['state_hash']} = uninterrupted {S[n]['state_hash']}")
+    for f in ("curve.csv", "bars.csv") if n != "urm" else ("curve.csv",):
+        check(open(os.path.join(B, n, f), "rb").read() == open(os.path.join(A, n, f), "rb").read(),
+              f"resumed {n}: {f} byte-identical to the uninterrupted run")
+
+# 5. Slurm script; one array task run as Slurm would; a changed case starts again
+C = os.path.join(work, "C")
+r = study("--slurm", "--quick", "--only", "urm,l2-sb,l3-wb-np", "--max-steps", "1000", "--out", C)
+script = os.path.join(C, "slurm.sh")
+check(r.returncode == 0 and os.access(script, os.X_OK), "--slurm: exit 0, slurm.sh executable")
+text = open(script).read() if os.path.exists(script) else ""
+check("#SBATCH --array=0-2" in text and "NAMES=(urm l2-sb l3-wb-np)" in text, "--slurm: 3 array tasks, names")
+check("--run-one" in text and "--quick" in text and pm2d in text and "--max-steps 1000" in text
+      and "SLURM_CPUS_PER_TASK" in text and "#SBATCH --requeue" in text, "--slurm: the unit command, threads, requeue")
+check(subprocess.run(["bash", "-n", script]).returncode == 0, "--slurm: bash -n accepts the script")
+env = dict(os.environ, SLURM_ARRAY_TASK_ID="1", SLURM_CPUS_PER_TASK="1")
+env.pop("SLURM_ARRAY_JOB_ID", None)
+rt = subprocess.run(["bash", script], env=env, capture_output=True, text=True, timeout=300)
+sc = jload(os.path.join(C, "l2-sb", "summary.json")) if os.path.exists(os.path.join(C, "l2-sb", "summary.json")) else {}
+check(rt.returncode == 0 and sc.get("status") == "completed" and sc.get("steps") == 1000 and sc.get("threads") == 1,
+      f"slurm task 1: l2-sb completed 1000 steps at 1 thread (exit {rt.returncode}, {sc.get('status')})")
+check(not os.path.exists(os.path.join(C, "urm")), "slurm task 1 ran only its own run")
+r = study("--run-one", "l2-sb", "--quick", "--max-steps", "1500", "--out", C, "--threads", "1")
+sc = jload(os.path.join(C, "l2-sb", "summary.json")) if os.path.exists(os.path.join(C, "l2-sb", "summary.json")) else {}
+check(r.returncode == 0 and "the case changed" in r.stdout and sc.get("steps") == 1500,
+      f"changed case (max steps 1000 → 1500): run again ({sc.get('steps')} steps)")
+import fcntl  # noqa: E402
+with open(os.path.join(C, "logs", "l2-sb.lock"), "a") as lk:  # as if another process ran l2-sb
+    fcntl.lockf(lk, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    before = os.path.getmtime(os.path.join(C, "l2-sb", "summary.json"))
+    r = study("--run-one", "l2-sb", "--quick", "--max-steps", "2000", "--out", C, "--threads", "1")
+    check(r.returncode == 3 and "running in another process" in r.stdout
+          and os.path.getmtime(os.path.join(C, "l2-sb", "summary.json")) == before,
+          "a run going in another process is left alone (exit 3)")
+r = study("--run-one", "l9-xx", "--out", C)
+check(r.returncode != 0 and "l9-xx" in (r.stdout + r.stderr), "--run-one with a bad name: an error naming it")
+
+# 6. --collect (plots) and --report
+r = study("--collect", "--quick", "--out", A)
+plots = sorted(os.listdir(os.path.join(A, "plots"))) if os.path.isdir(os.path.join(A, "plots")) else []
+need = ["compare_levels.png", "cracks_urm.png", "cracks_l2-sb.png", "bars_l2-sb.png",
+        "damage_urm_peak.png", "damage_l2-sb_end.png"]
+check(r.returncode == 0 and all(x in plots for x in need), f"--collect: plots {[x for x in need if x not in plots]} missing"
+      if not all(x in plots for x in need) else "--collect: the plots are written")
+check(all(os.path.getsize(os.path.join(A, "plots", x)) > 5000 for x in plots if x.endswith(".png")), "plots not empty")
+r = study("--report", "--quick", "--out", A)
+check(r.returncode == 0 and "| urm |" in r.stdout and "| l2-sb |" in r.stdout and "Threads per run" in r.stdout,
+      "--report: the table and the machine line")
+finish()

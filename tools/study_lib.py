@@ -1,0 +1,877 @@
+"""The reinforcement study (CASES.md §2): the run unit (skip / resume / run), the per-run
+analysis, the summary tables, the plots and the report. Used by tools/study; imported by its
+test (tests/tools/study_test.py). Needs Debian's python3 (tomllib, numpy, matplotlib).
+"""
+import csv
+import fcntl
+import hashlib
+import json
+import math
+import os
+import platform
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import tomllib
+
+TOOLS = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(TOOLS)
+WALLS = os.path.join(ROOT, "cases", "walls")
+QUICK = os.path.join(WALLS, "quick.toml")
+
+# CASES.md §2, in the order of its table; any other case file in cases/walls/ (except
+# quick.toml) joins the matrix after these, sorted.
+MATRIX = ["urm",
+          "l1-sb", "l2-sb", "l3-sb",
+          "l1-wb", "l2-wb", "l3-wb",
+          "l1-nb", "l2-nb", "l3-nb",
+          "l2-sb-np", "l3-sb-np", "l2-wb-np", "l3-wb-np",
+          "l2-nb-d8", "l2-nb-d16", "l3-nb-d8", "l3-nb-d16"]
+LAYOUTS = {(0.60,): "L1", (0.30, 0.90): "L2", (0.20, 0.60, 1.00): "L3"}  # MODEL.md §4.2
+
+EXIT_COMPLETED, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 3
+
+COLUMNS = [
+    ("name", "run"),
+    ("status", "status"),
+    ("layout", "bars"),
+    ("bond", "bond"),
+    ("plates", "plates"),
+    ("d_mm", "d (mm)"),
+    ("peak_stress_MPa", "peak σ_v (MPa)"),
+    ("peak_is_lower_bound", "still at peak at the end"),
+    ("increase_over_urm_pct", "vs urm (%)"),
+    ("disp_at_peak_mm", "δ at peak (mm)"),
+    ("E_initial_GPa", "E (GPa)"),
+    ("disp_80_mm", "δ at 80 % post-peak (mm)"),
+    ("ductility", "ductility δ80/δpeak"),
+    ("ductility_is_lower_bound", "post-peak 80 % not reached"),
+    ("bar_max_abs_stress_MPa", "max mid-span bar stress per level (MPa)"),
+    ("cracks_at_peak", "cracks at peak"),
+    ("cracked_in_compression_at_peak", "cracked, in compression, at peak"),
+    ("cracks_at_end", "cracks at end"),
+    ("cracked_in_compression_at_end", "cracked, in compression, at end"),
+    ("final_disp_mm", "δ at end (mm)"),
+    ("steps", "steps"),
+    ("wall_seconds", "wall time (s)"),
+]
+
+
+# ----------------------------------------------------------------------------- matrix
+
+def matrix_names():
+    stems = sorted(f[:-5] for f in os.listdir(WALLS) if f.endswith(".toml") and f != "quick.toml")
+    return [n for n in MATRIX if n in stems] + [n for n in stems if n not in MATRIX]
+
+
+def default_out(quick):
+    return os.path.join(ROOT, "study-quick" if quick else "study")
+
+
+# ----------------------------------------------------------------------------- case files
+
+def load_chain(path):
+    """The case as pm2d would merge it from PATH and its base chain (values only, no defaults)."""
+    with open(path, "rb") as f:
+        doc = tomllib.load(f)
+    merged = {}
+    if "base" in doc:
+        b = doc["base"]
+        if not os.path.isabs(b):
+            b = os.path.join(os.path.dirname(path), b)
+        merged = load_chain(b)
+    deep_merge(merged, {k: v for k, v in doc.items() if k not in ("base", "meta")})
+    return merged
+
+
+def deep_merge(into, other):
+    for k, v in other.items():
+        if isinstance(v, dict) and isinstance(into.get(k), dict):
+            deep_merge(into[k], v)
+        else:
+            into[k] = v.copy() if isinstance(v, dict) else v
+    return into
+
+
+def flatten(d, prefix=""):
+    out = []
+    for k, v in d.items():
+        key = prefix + k
+        if isinstance(v, dict):
+            out += flatten(v, key + ".")
+        else:
+            out.append((key, v))
+    return out
+
+
+def toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        r = repr(v)
+        return r if ("." in r or "e" in r or "n" in r) else r + ".0"
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string is a JSON string for these contents
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def chain_files(path):
+    """PATH and the files it is based on, nearest first."""
+    out = [os.path.abspath(path)]
+    with open(path, "rb") as f:
+        doc = tomllib.load(f)
+    if "base" in doc:
+        b = doc["base"]
+        out += chain_files(b if os.path.isabs(b) else os.path.join(os.path.dirname(path), b))
+    return out
+
+
+def inputs_digest(name, quick):
+    """sha256 of the case files a run is made of (its chain, quick.toml): part of the study's
+    case text, so editing cases/walls/urm.toml makes every run based on it start again."""
+    h = hashlib.sha256()
+    files = chain_files(os.path.join(WALLS, name + ".toml")) + ([QUICK] if quick else [])
+    for p in files:
+        h.update(os.path.relpath(p, ROOT).encode() + b"\0")
+        with open(p, "rb") as f:
+            h.update(f.read())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+def case_path(out, name):
+    return os.path.join(out, "cases", name + ".toml")
+
+
+def log_path(out, name):
+    return os.path.join(out, "logs", name + ".log")
+
+
+def record_path(out, name):
+    return os.path.join(out, "logs", name + ".runs.json")
+
+
+def case_text(name, quick, max_steps):
+    """OUT/cases/<name>.toml: the matrix case as base, the quick overrides and the study's own
+    keys as dotted keys at the top level (no table is opened twice), and a digest of the input
+    files. It fully describes the run: a changed text means the run must start again."""
+    over = {"run": {"name": name}}
+    if quick:
+        with open(QUICK, "rb") as f:
+            q = tomllib.load(f)
+        if "base" in q:
+            raise SystemExit(f"study: {QUICK} must not have a base")
+        deep_merge(over, q)
+    base = os.path.join(WALLS, name + ".toml")
+    eff = deep_merge(load_chain(base), over)
+    loading = eff.get("loading", {})
+    height = eff.get("specimen", {}).get("height", 1.20)
+    max_disp = loading.get("max_disp", 0.0) or 0.02 * height  # 0: 2 % of the height (schema)
+    rate = loading.get("rate")
+    if rate is None:
+        raise SystemExit(f"study: {base}: loading.rate not set in the case chain")
+    # about 40 VTK frames over the loading, on curve rows, so one lies near the peak
+    steps = max_disp / rate
+    if max_steps:
+        steps = min(steps, max_steps)
+    every = int(eff.get("output", {}).get("every_steps", 1) or 1)
+    vtk_every = max(every, int(round(steps / 40 / every)) * every)
+    deep_merge(over, {"output": {"vtk": True, "vtk_every_steps": vtk_every}})
+    if max_steps:
+        deep_merge(over, {"run": {"max_steps": int(max_steps)}})
+    lines = [f"# written by tools/study{' --quick' if quick else ''}: the matrix case {name}"
+             + (" with the overrides of cases/walls/quick.toml" if quick else ""),
+             f"# inputs {inputs_digest(name, quick)} (sha256 of the case chain"
+             + (" and quick.toml" if quick else "") + "; another digest: the run starts again)",
+             f"base = {toml_value(base)}"]
+    lines += [f"{k} = {toml_value(v)}" for k, v in flatten(over)]
+    return "\n".join(lines) + "\n"
+
+
+def read_toml(path):
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+# ----------------------------------------------------------------------------- one run
+
+def checkpoints(run_dir):
+    d = os.path.join(run_dir, "checkpoints")
+    if not os.path.isdir(d):
+        return []
+    return sorted(f for f in os.listdir(d) if re.fullmatch(r"ckpt-\d+\.pm2d", f))
+
+
+def log(out, msg):
+    """One line on stdout and in OUT/study.log (the test reads these lines)."""
+    line = f"study: {msg}"
+    print(line, flush=True)
+    with open(os.path.join(out, "study.log"), "a") as f:
+        f.write(f"{time.strftime('%Y-%m-%d %H:%M:%S')} [{socket.gethostname()}:{os.getpid()}] {line}\n")
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False):
+    """Skip a completed run, resume an interrupted one from its checkpoints, else run it from
+    the start in a fresh OUT/<name>/ (pm2d's folder only; the study's case file, pm2d's log and
+    the record of invocations live in OUT/cases/ and OUT/logs/). Returns the exit code of pm2d
+    (0 completed, 1 failed, 3 interrupted)."""
+    if name not in matrix_names():
+        raise SystemExit(f"study: unknown run '{name}' (cases/walls/{name}.toml does not exist)")
+    for sub in ("cases", "logs"):
+        os.makedirs(os.path.join(out, sub), exist_ok=True)
+    # one process per run: a second study call (or a requeued Slurm task) while the run is
+    # going leaves it alone (a POSIX lock, also across NFS clients)
+    with open(os.path.join(out, "logs", name + ".lock"), "a") as lk:
+        try:
+            fcntl.lockf(lk, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            log(out, f"{name}: running in another process (OUT/logs/{name}.lock is held); left alone")
+            return EXIT_INTERRUPTED
+        return _run_one_locked(name, out, quick, pm2d, threads, max_steps, force)
+
+
+def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force):
+    d = os.path.join(out, name)
+    text = case_text(name, quick, max_steps)
+    case = case_path(out, name)
+    old = open(case).read() if os.path.exists(case) else None
+    same = old == text
+    summary = read_json(os.path.join(d, "summary.json")) or {}
+    status = summary.get("status")
+    if same and not force and status == "completed":
+        log(out, f"{name}: skip (completed, {summary.get('steps')} steps)")
+        return EXIT_COMPLETED
+    if same and not force and status == "failed":
+        log(out, f"{name}: skip (failed earlier: {summary.get('message') or 'see ' + log_path(out, name)}; "
+                 f"--force runs it again)")
+        return EXIT_FAILED
+    ck = checkpoints(d)
+    thr = ["--threads", str(threads)] if threads else []
+    mode = "run"
+    if same and not force and ck and os.path.exists(os.path.join(d, "case.resolved.toml")):
+        mode = "resume"
+    t0 = time.time()
+    if mode == "resume":
+        step = int(re.search(r"(\d+)", ck[-1]).group(1))
+        log(out, f"{name}: resume from checkpoint step {step} ({status or 'no summary'})")
+        code = run_forwarding_signals([pm2d, "resume", d, *thr], log_path(out, name))
+        if code != EXIT_INTERRUPTED and code != EXIT_COMPLETED and \
+                (read_json(os.path.join(d, "summary.json")) or {}) == summary:
+            # no valid checkpoint or a case mismatch: pm2d changed nothing; start again
+            log(out, f"{name}: resume refused (exit {code}, see {log_path(out, name)}); starting again")
+            mode = "resume-refused, run"
+    if mode != "resume":
+        if old is not None and not same:
+            log(out, f"{name}: the case changed since the last run; starting again")
+        elif force and (status or ck):
+            log(out, f"{name}: --force: starting again")
+        fresh_dir(d)
+        with open(case + ".tmp", "w") as f:
+            f.write(text)
+        os.replace(case + ".tmp", case)
+        log(out, f"{name}: run")
+        code = run_forwarding_signals([pm2d, "run", case, "--out", d, *thr], log_path(out, name))
+    seconds = time.time() - t0
+    record_invocation(out, name, mode, code, seconds, threads)
+    s = read_json(os.path.join(d, "summary.json")) or {}
+    word = {EXIT_COMPLETED: "completed", EXIT_INTERRUPTED: "interrupted (resumable)"}.get(code, f"failed (exit {code})")
+    log(out, f"{name}: {word} after {seconds:.1f} s, {s.get('steps', '?')} steps")
+    return code
+
+
+def fresh_dir(d):
+    """A run from the start goes into a folder that does not exist yet: nothing of an earlier
+    run (summary.json, bars.csv, VTK frames, checkpoints) can be mistaken for this one's, and
+    pm2d never has to overwrite a previous run."""
+    if os.path.lexists(d):
+        if not os.path.isdir(d) or os.path.islink(d):
+            os.remove(d)
+        else:
+            shutil.rmtree(d)
+
+
+_child = None
+
+
+def _forward(signum, _frame):
+    if _child is not None and _child.poll() is None:
+        _child.send_signal(signum)
+
+
+def run_forwarding_signals(cmd, log_file):
+    """Runs CMD with output appended to LOG_FILE; SIGINT/SIGTERM/SIGHUP received meanwhile
+    (Slurm preemption, parallel being stopped, Ctrl-C) go to pm2d, which finishes the step,
+    writes a checkpoint and exits with 3."""
+    global _child
+    with open(log_file, "a") as logf:
+        logf.write(f"\n=== {time.strftime('%Y-%m-%d %H:%M:%S')} {socket.gethostname()}: {' '.join(cmd)}\n")
+        logf.flush()
+        old = {s: signal.signal(s, _forward) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+        try:
+            _child = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT, start_new_session=True)
+            while True:
+                try:
+                    code = _child.wait()
+                except InterruptedError:
+                    continue
+                # killed by a signal it did not handle (SIGKILL, OOM): resumable from its checkpoints
+                return EXIT_INTERRUPTED if code < 0 else code
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+            _child = None
+
+
+def record_invocation(out, name, mode, code, seconds, threads):
+    p = record_path(out, name)
+    rec = read_json(p) or {"invocations": []}
+    rec["invocations"].append(dict(mode=mode, exit=code, seconds=round(seconds, 2), threads=threads,
+                                   host=socket.gethostname(), cpu=cpu_model(), cores=os.cpu_count(),
+                                   finished=time.strftime("%Y-%m-%d %H:%M:%S")))
+    with open(p + ".tmp", "w") as f:
+        json.dump(rec, f, indent=1)
+    os.replace(p + ".tmp", p)
+
+
+# ----------------------------------------------------------------------------- progress
+
+def last_disp_mm(run_dir):
+    """disp_mm of the last complete row of curve.csv (read from the file's tail)."""
+    p = os.path.join(run_dir, "curve.csv")
+    try:
+        with open(p, "rb") as f:
+            f.seek(0, 2)
+            size = f.tell()
+            f.seek(max(0, size - 4096))
+            tail = f.read().decode("utf-8", "replace")
+    except OSError:
+        return None
+    rows = [r for r in tail.split("\n")[:-1] if r and not r.startswith("step")]
+    for r in reversed(rows):
+        parts = r.split(",")
+        try:
+            return float(parts[1])
+        except (IndexError, ValueError):
+            continue
+    return None
+
+
+def run_target(run_dir, quick, name):
+    """(max_disp mm, max_steps, rate) of a run: from case.resolved.toml once it exists."""
+    c = read_toml(os.path.join(run_dir, "case.resolved.toml"))
+    if c is None:
+        c = load_chain(os.path.join(WALLS, name + ".toml"))
+        if quick:
+            deep_merge(c, read_toml(QUICK) or {})
+    ld = c.get("loading", {})
+    h = c.get("specimen", {}).get("height", 1.2)
+    md = (ld.get("max_disp", 0.0) or 0.02 * h) * 1e3
+    return md, c.get("run", {}).get("max_steps", 0), ld.get("rate", 0.0)
+
+
+def fraction_done(out, name, quick, expected_case=None):
+    """0…1 of a run: 1 once it has ended (completed or failed) with the expected case text,
+    else its displacement over the target (max_disp or max_steps × rate)."""
+    run_dir = os.path.join(out, name)
+    s = read_json(os.path.join(run_dir, "summary.json")) or {}
+    if s.get("status") in ("completed", "failed"):
+        try:
+            current = open(case_path(out, name)).read()
+        except OSError:
+            current = None
+        if expected_case is None or current == expected_case:
+            return 1.0
+        return 0.0  # a result of another case, to be run again
+    disp = last_disp_mm(run_dir)
+    if disp is None:
+        return 0.0
+    md, max_steps, rate = run_target(run_dir, quick, name)
+    f = disp / md if md > 0 else 0.0
+    if max_steps and rate > 0:  # a step limit ends the run before max_disp
+        f = max(f, disp / (max_steps * rate * 1e3))
+    return min(max(f, 0.0), 0.999)
+
+
+def fmt_duration(s):
+    if s is None or not math.isfinite(s):
+        return "?"
+    s = int(round(s))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+
+
+class Progress:
+    """Overall progress of the selected runs from their folders (works for any executor
+    whose runs write into OUT, i.e. local runs or ssh hosts sharing OUT's file system)."""
+
+    def __init__(self, out, names, quick, max_steps=None):
+        self.out, self.names, self.quick = out, names, quick
+        self.expected = {n: case_text(n, quick, max_steps) for n in names}
+        self.t0 = time.time()
+        self.f0 = self.fractions()
+
+    def fractions(self):
+        return {n: fraction_done(self.out, n, self.quick, self.expected[n]) for n in self.names}
+
+    def line(self):
+        f = self.fractions()
+        done = sum(1 for v in f.values() if v >= 1.0)
+        running = [(n, v) for n, v in f.items() if 0.0 < v < 1.0]
+        total = sum(f.values())
+        gained = total - sum(self.f0.values())
+        el = time.time() - self.t0
+        eta = (len(self.names) - total) * el / gained if gained > 1e-3 and el > 5 else None
+        run_txt = ", ".join(f"{n} {100 * v:.0f} %" for n, v in running[:6])
+        if len(running) > 6:
+            run_txt += f", +{len(running) - 6}"
+        return (f"{done}/{len(self.names)} done, {100 * total / len(self.names):.0f} % overall"
+                + (f"; running: {run_txt}" if running else "")
+                + f"; elapsed {fmt_duration(el)}, ETA {fmt_duration(eta)}")
+
+
+# ----------------------------------------------------------------------------- analysis
+
+def read_csv_columns(path):
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError:
+        return None
+    if not rows:
+        return None
+    cols = {}
+    for k in rows[0]:
+        try:
+            cols[k] = [float(r[k]) for r in rows]
+        except (TypeError, ValueError):
+            cols[k] = [r[k] for r in rows]
+    return cols
+
+
+def read_bars(path):
+    """{level index: (height_m, [disp_mm], [stress_MPa])} from bars.csv, or None."""
+    cols = read_csv_columns(path)
+    if cols is None:
+        return None
+    out = {}
+    for disp, lev, h, s in zip(cols["disp_mm"], cols["level"], cols["height_m"], cols["axial_stress_MPa"]):
+        e = out.setdefault(int(lev), (float(h), [], []))
+        e[1].append(disp)
+        e[2].append(s)
+    return dict(sorted(out.items()))
+
+
+def disp_at_drop(disp, stress, peak_index, fraction=0.8):
+    """First displacement after the peak where the stress falls to FRACTION × peak
+    (linear between curve rows); None if the curve never gets there."""
+    target = fraction * stress[peak_index]
+    for i in range(peak_index + 1, len(stress)):
+        if stress[i] <= target:
+            a, b = stress[i - 1], stress[i]
+            t = (a - target) / (a - b) if a != b else 1.0
+            return disp[i - 1] + t * (disp[i] - disp[i - 1])
+    return None
+
+
+def layout_of(levels):
+    key = tuple(round(float(x), 3) for x in levels)
+    return LAYOUTS.get(key, "/".join(f"{x:.2f}" for x in key) + " m")
+
+
+def analyse(run_dir, name):
+    """The quantities of CASES.md §2 for one run folder (values, not text); None if the
+    run has no summary yet."""
+    s = read_json(os.path.join(run_dir, "summary.json"))
+    if s is None:
+        return None
+    c = read_toml(os.path.join(run_dir, "case.resolved.toml")) or {}
+    bars_cfg = c.get("bars", {})
+    levels = bars_cfg.get("levels", [])
+    r = dict(name=name, status=s.get("status", "?"), steps=s.get("steps"), wall_seconds=s.get("wall_seconds"),
+             peak_stress_MPa=s.get("peak_stress_MPa"), disp_at_peak_mm=s.get("disp_at_peak_mm"),
+             E_initial_GPa=s.get("E_initial_GPa"), final_disp_mm=s.get("final_disp_mm"),
+             threads=s.get("threads"), version=s.get("version"), bar_links=s.get("bar_links"),
+             fit_points=s.get("fit_points"))
+    r["has_bars"] = bool(levels)
+    r["sigma_y_MPa"] = float(bars_cfg["sigma_y"]) / 1e6 if "sigma_y" in bars_cfg else None
+    r["layout"] = layout_of(levels) if levels else "–"
+    r["bond"] = bars_cfg.get("bond", "–") if levels else "–"
+    r["plates"] = ("yes" if bars_cfg.get("plates", True) else "no") if levels else "–"
+    r["d_mm"] = float(bars_cfg["diameter"]) * 1e3 if levels and "diameter" in bars_cfg else ("–" if not levels else None)
+    cur = read_csv_columns(os.path.join(run_dir, "curve.csv"))
+    r["curve"] = cur
+    if cur:
+        disp, stress = cur["disp_mm"], cur["stress_MPa"]
+        ip = max(range(len(stress)), key=lambda i: stress[i])
+        if r["disp_at_peak_mm"] is not None:  # the curve row nearest the reported peak
+            ip = min(range(len(disp)), key=lambda i: (abs(disp[i] - r["disp_at_peak_mm"]), -stress[i]))
+        r["peak_row"] = ip
+        r["peak_step"] = int(cur["step"][ip])
+        r["end_step"] = int(cur["step"][-1])
+        cr = [a + b for a, b in zip(cur["cracks_tensile"], cur["cracks_shear"])]
+        r["cracks_at_peak"], r["cracks_at_end"] = int(cr[ip]), int(cr[-1])
+        r["cracked_in_compression_at_peak"] = int(cur["cracked_in_compression"][ip])
+        r["cracked_in_compression_at_end"] = int(cur["cracked_in_compression"][-1])
+        if r["final_disp_mm"] is None:
+            r["final_disp_mm"] = disp[-1]
+        ipk = max(range(len(stress)), key=lambda i: stress[i])
+        d80 = disp_at_drop(disp, stress, ipk)
+        dp = r["disp_at_peak_mm"] or disp[ipk]
+        r["disp_80_reached"] = d80 is not None
+        # the curve still at its peak when the run ended (max_disp / max_steps): the peak
+        # stress and its displacement are lower bounds
+        r["peak_is_lower_bound"] = stress[-1] >= 0.98 * stress[ipk]
+        r["disp_80_mm"] = d80 if d80 is not None else disp[-1]  # not reached: a lower bound
+        r["ductility"] = r["disp_80_mm"] / dp if dp and dp > 0 else None
+    bars = read_bars(os.path.join(run_dir, "bars.csv")) if levels else None
+    r["bars"] = bars
+    if bars:
+        # the stress of largest magnitude, with its sign (tension > 0)
+        r["bar_max"] = {lev: (h, max(st, key=abs)) for lev, (h, _, st) in bars.items()}
+    return r
+
+
+def with_increase(rows):
+    ref = next((r for r in rows if r and r["name"] == "urm" and r.get("peak_stress_MPa")), None)
+    for r in rows:
+        if r is None:
+            continue
+        if ref is None or r.get("peak_stress_MPa") is None:
+            r["increase_over_urm_pct"] = None
+        else:
+            r["increase_over_urm_pct"] = 100.0 * (r["peak_stress_MPa"] / ref["peak_stress_MPa"] - 1.0)
+    return rows
+
+
+def cell(r, key, md):
+    """Text of one table cell; '–' ('-' in the CSV) only where the quantity does not exist
+    for the run (no bars), 'n/a …' where it could not be computed."""
+    v = r.get(key)
+    none = "–" if md else "-"
+    if v == "–":
+        return none
+    if key == "peak_is_lower_bound":
+        return ("yes" if md else "true") if r.get("peak_is_lower_bound") else ("no" if md else "false")
+    if md and key in ("peak_stress_MPa", "disp_at_peak_mm") and v is not None and r.get("peak_is_lower_bound"):
+        return f"≥ {v:.4f}" if key == "peak_stress_MPa" else f"≥ {v:.3f}"
+    if key == "ductility_is_lower_bound":
+        return ("yes" if md else "true") if not r.get("disp_80_reached") else ("no" if md else "false")
+    if key == "E_initial_GPa" and (not v or (r.get("fit_points") is not None and r["fit_points"] < 2)):
+        return f"n/a ({r.get('fit_points', 0)} fit points)"
+    if key == "bar_max_abs_stress_MPa":
+        if not r.get("has_bars"):
+            return none
+        if not r.get("bar_max"):
+            return "n/a (no bars.csv)"
+        return "; ".join(f"{h:.2f} m: {m:+.1f}" for h, m in (r["bar_max"][k] for k in r["bar_max"]))
+    if key == "increase_over_urm_pct":
+        return "n/a (no urm)" if v is None else (f"{v:+.1f}" if md else repr(v))
+    if md and key in ("disp_80_mm", "ductility") and v is not None and not r.get("disp_80_reached"):
+        # the post-peak curve never fell to 80 %: the values are lower bounds
+        return f"≥ {v:.2f}"
+    if v is None:
+        return "n/a"
+    if isinstance(v, float) and not md:
+        return repr(v)  # the CSV keeps full precision
+    if isinstance(v, float):
+        fmts = {"peak_stress_MPa": ".4f", "disp_at_peak_mm": ".3f", "E_initial_GPa": ".4f", "disp_80_mm": ".3f",
+                "ductility": ".2f", "final_disp_mm": ".3f", "wall_seconds": ".1f", "d_mm": "g"}
+        return format(v, fmts.get(key, ".4g"))
+    return str(v)
+
+
+# summary.csv only: the bar stresses of the table's bar column as numbers, one column per level
+# (level 1 nearest the base), '-' where the run has no such level
+CSV_BAR_LEVELS = 3
+
+
+def bar_level_cells(r):
+    vals = list((r.get("bar_max") or {}).values()) if r.get("has_bars") else []
+    out = []
+    for i in range(CSV_BAR_LEVELS):
+        if i < len(vals):
+            out += [repr(vals[i][0]), repr(vals[i][1])]
+        elif r.get("has_bars") and not r.get("bar_max"):
+            out += ["n/a", "n/a"]
+        else:
+            out += ["-", "-"]
+    return out
+
+
+def csv_header():
+    extra = []
+    for i in range(1, CSV_BAR_LEVELS + 1):
+        extra += [f"bar_level{i}_height_m", f"bar_level{i}_max_abs_stress_MPa"]
+    return [k for k, _ in COLUMNS] + extra
+
+
+def write_summary(out, rows):
+    rows = [r for r in rows if r is not None]
+    with open(os.path.join(out, "summary.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(csv_header())
+        for r in rows:
+            w.writerow([cell(r, k, md=False) for k, _ in COLUMNS] + bar_level_cells(r))
+    text = markdown_table(rows)
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write(text)
+    return text
+
+
+# the README's table (tools/study --report): the comparison at a glance; the flags show as ≥
+REPORT_KEYS = ["name", "layout", "bond", "plates", "d_mm", "peak_stress_MPa", "increase_over_urm_pct",
+               "disp_at_peak_mm", "E_initial_GPa", "ductility", "bar_max_abs_stress_MPa", "cracks_at_peak",
+               "cracks_at_end", "wall_seconds"]
+
+
+def markdown_table(rows, keys=None):
+    cols = [c for c in COLUMNS if keys is None or c[0] in keys]
+    lines = ["| " + " | ".join(h for _, h in cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        lines.append("| " + " | ".join(cell(r, k, md=True) for k, _ in cols) + " |")
+    notes = ["", "Stress: vertical compressive stress σ_v on the top platen (MPa); δ: top-platen shortening "
+             "(mm); ≥ at the peak: the curve was still within 2 % of its peak when the run ended (the peak "
+             "and δ at peak are lower bounds); E: initial modulus (summary.json E_initial_GPa); ductility: δ where the post-peak curve "
+             "falls to 80 % of the peak over δ at the peak (≥: the run ended before the curve fell to 80 %, "
+             "a lower bound from the last row); bar stresses: largest absolute axial stress at mid-span of each bar level (height "
+             "from the base); cracks: tensile + shear cracked contacts; wall time: pm2d's wall_seconds "
+             "summed over run and resumes."]
+    return "\n".join(lines + notes) + "\n"
+
+
+# ----------------------------------------------------------------------------- plots
+
+GROUPS = [
+    ("levels", "Number of bar levels (12 mm bars, end plates)", [
+        ("strong bond", ["urm", "l1-sb", "l2-sb", "l3-sb"]),
+        ("weak bond", ["urm", "l1-wb", "l2-wb", "l3-wb"]),
+        ("no bond", ["urm", "l1-nb", "l2-nb", "l3-nb"])]),
+    ("bond", "Bond of the bars (12 mm bars, end plates)", [
+        ("layout L1", ["urm", "l1-sb", "l1-wb", "l1-nb"]),
+        ("layout L2", ["urm", "l2-sb", "l2-wb", "l2-nb"]),
+        ("layout L3", ["urm", "l3-sb", "l3-wb", "l3-nb"])]),
+    ("plates", "With and without end plates (12 mm bars)", [
+        ("layout L2", ["urm", "l2-sb", "l2-sb-np", "l2-wb", "l2-wb-np"]),
+        ("layout L3", ["urm", "l3-sb", "l3-sb-np", "l3-wb", "l3-wb-np"])]),
+    ("diameter", "Bar diameter (no bond, end plates)", [
+        ("layout L2", ["urm", "l2-nb-d8", "l2-nb", "l2-nb-d16"]),
+        ("layout L3", ["urm", "l3-nb-d8", "l3-nb", "l3-nb-d16"])]),
+]
+
+
+def describe(name):
+    if name == "urm":
+        return "urm (no bars)"
+    m = re.fullmatch(r"l(\d)-(sb|wb|nb)(-np)?(?:-d(\d+))?", name)
+    if not m:
+        return name
+    bond = {"sb": "strong bond", "wb": "weak bond", "nb": "no bond"}[m.group(2)]
+    parts = [f"L{m.group(1)}", bond, "no plates" if m.group(3) else "plates", f"d {m.group(4) or 12} mm"]
+    return f"{name} ({', '.join(parts)})"
+
+
+def _style(name):
+    """Colour by layout and bond, line style by plates / diameter: the same run looks the
+    same in every figure."""
+    if name == "urm":
+        return dict(color="k", ls="-", lw=2.0)
+    colours = {"sb": "tab:blue", "wb": "tab:orange", "nb": "tab:green"}
+    m = re.fullmatch(r"l(\d)-(sb|wb|nb)(-np)?(?:-d(\d+))?", name)
+    if not m:
+        return dict(color="tab:gray", ls="-", lw=1.2)
+    lw = {"8": 1.0, None: 1.5, "16": 2.4}.get(m.group(4), 1.5)
+    ls = {"1": ":", "2": "--", "3": "-"}[m.group(1)]
+    col = colours[m.group(2)]
+    if m.group(3):
+        col = {"sb": "tab:purple", "wb": "tab:red"}.get(m.group(2), col)
+    if m.group(4):
+        col = {"8": "tab:olive", "16": "darkgreen"}.get(m.group(4), col)
+    return dict(color=col, ls=ls, lw=lw)
+
+
+def plot_all(out, rows, dpi=110):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sys.path.insert(0, TOOLS)
+    import plot_model
+
+    pdir = os.path.join(out, "plots")
+    os.makedirs(pdir, exist_ok=True)
+    by = {r["name"]: r for r in rows if r is not None and r.get("curve")}
+    written = []
+
+    for key, title, panels in GROUPS:
+        present = [(t, [n for n in ns if n in by]) for t, ns in panels]
+        present = [(t, ns) for t, ns in present if len([n for n in ns if n != "urm"]) > 0]
+        if not present:
+            continue
+        fig, axes = plt.subplots(1, len(present), figsize=(max(6.4, 5.2 * len(present)), 4.8), sharey=True, squeeze=False)
+        for ax, (sub, ns) in zip(axes[0], present):
+            for n in ns:
+                c = by[n]["curve"]
+                ax.plot([0.0] + c["disp_mm"], [0.0] + c["stress_MPa"], label=describe(n), **_style(n))
+                ip = by[n]["peak_row"]
+                ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=_style(n)["color"])
+            ax.set_title(sub)
+            ax.set_xlabel("top-platen displacement δ_v (mm)")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc="lower right")
+            ax.set_xlim(left=0)
+        top = max(max(by[n]["curve"]["stress_MPa"]) for _, ns in present for n in ns)
+        axes[0][0].set_ylim(0, 1.08 * top)  # shared by the panels
+        axes[0][0].set_ylabel("vertical stress σ_v (MPa)")
+        fig.suptitle(f"{title}\nstress–displacement (dots: peaks)", fontsize=11)
+        fig.tight_layout()
+        p = os.path.join(pdir, f"compare_{key}.png")
+        fig.savefig(p, dpi=dpi)
+        plt.close(fig)
+        written.append(p)
+
+    for n, r in by.items():
+        c = r["curve"]
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        ax.plot(c["disp_mm"], c["cracks_tensile"], label="tensile cracks", color="tab:red")
+        ax.plot(c["disp_mm"], c["cracks_shear"], label="shear cracks", color="tab:blue")
+        ax.plot(c["disp_mm"], c["cracked_in_compression"], label="cracked, now in compression", color="tab:green")
+        ax.axvline(c["disp_mm"][r["peak_row"]], color="k", lw=0.8, ls=":", label="peak stress")
+        ax.set_xlabel("top-platen displacement δ_v (mm)")
+        ax.set_ylabel("cracked contacts")
+        ax.set_xlim(left=0)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax2 = ax.twinx()
+        ax2.plot(c["disp_mm"], c["stress_MPa"], color="0.6", lw=1.0, label="σ_v (right axis)")
+        ax2.set_ylabel("vertical stress σ_v (MPa)", color="0.4")
+        ax2.set_ylim(bottom=0)
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
+        ax.set_title(f"{describe(n)}: crack evolution", fontsize=10)
+        fig.tight_layout()
+        p = os.path.join(pdir, f"cracks_{n}.png")
+        fig.savefig(p, dpi=dpi)
+        plt.close(fig)
+        written.append(p)
+
+        if r.get("bars"):
+            fig, ax = plt.subplots(figsize=(6.4, 4.2))
+            for lev, (h, dd, st) in r["bars"].items():
+                ax.plot(dd, st, label=f"level {lev} at {h:.2f} m")
+            ax.axvline(c["disp_mm"][r["peak_row"]], color="k", lw=0.8, ls=":", label="peak wall stress")
+            ax.axhline(0.0, color="0.5", lw=0.6)
+            ax.set_xlabel("top-platen displacement δ_v (mm)")
+            ax.set_ylabel("mid-span axial bar stress (MPa, tension > 0)")
+            ax.set_xlim(left=0)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+            fy = r.get("sigma_y_MPa")
+            ax.set_title(f"{describe(n)}: bar stress per level"
+                         + (f" (yield σ_y = {fy:g} MPa)" if fy else ""), fontsize=10)
+            fig.tight_layout()
+            p = os.path.join(pdir, f"bars_{n}.png")
+            fig.savefig(p, dpi=dpi)
+            plt.close(fig)
+            written.append(p)
+
+        vtk = os.path.join(out, n, "vtk")
+        if os.path.isdir(vtk):
+            parts = plot_model.frames(vtk, "particles")
+            conts = plot_model.frames(vtk, "contacts")
+            if parts and conts:
+                for tag, step in (("peak", r["peak_step"]), ("end", r["end_step"])):
+                    ip = min(range(len(parts)), key=lambda i: abs(parts[i][0] - step))
+                    ic = min(range(len(conts)), key=lambda i: abs(conts[i][0] - parts[ip][0]))
+                    P = plot_model.read_vtu(parts[ip][1])
+                    C = plot_model.read_vtu(conts[ic][1])
+                    what = "at the peak" if tag == "peak" else "at the end"
+                    p = os.path.join(pdir, f"damage_{n}_{tag}.png")
+                    plot_model.plot_damage(P, C, f"{n}: contact damage {what} (frame of step {conts[ic][0]}, "
+                                                 f"{tag} step {step})", p, dpi)
+                    written.append(p)
+    return written
+
+
+# ----------------------------------------------------------------------------- report
+
+def git_commit():
+    try:
+        r = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+        return r.stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
+def report(out, rows, quick, link_base=None):
+    """Markdown block for README's Results: table, plot links, machines and threads, run times."""
+    rows = [r for r in rows if r is not None]
+    rel = os.path.relpath(out, link_base or ROOT)
+    lines = [f"Study folder `{rel}`{' (quick variant, cases/walls/quick.toml)' if quick else ''}; "
+             f"pm2d {next((r['version'] for r in rows if r.get('version')), '?')}, commit {git_commit()}; "
+             f"{len(rows)} runs, {sum(1 for r in rows if r['status'] == 'completed')} completed.", ""]
+    lines.append(markdown_table(rows, REPORT_KEYS))
+    lines.append(f"All columns: `{rel}/summary.md`, `{rel}/summary.csv`.")
+    lines.append("")
+    pdir = os.path.join(out, "plots")
+    if os.path.isdir(pdir):
+        pl = sorted(os.listdir(pdir))
+        comp = [p for p in pl if p.startswith("compare_")]
+        lines.append("Stress–displacement comparisons: " + ", ".join(f"[{p[8:-4]}]({rel}/plots/{p})" for p in comp)
+                     + f". Per run, in `{rel}/plots/`: `cracks_NAME.png`, `bars_NAME.png`, "
+                       f"`damage_NAME_peak.png`, `damage_NAME_end.png` "
+                       f"({len(pl)} pictures).")
+        lines.append("")
+    machines = {}
+    total = 0.0
+    for r in rows:
+        rec = read_json(record_path(out, r["name"])) or {}
+        for inv in rec.get("invocations", []):
+            machines.setdefault((inv.get("host"), inv.get("cpu"), inv.get("cores")), set()).add(r["name"])
+    for r in rows:
+        total += r.get("wall_seconds") or 0.0
+    thr = sorted({r.get("threads") for r in rows if r.get("threads")})
+    lines.append("Machines: " + ("; ".join(f"{h} ({cpu}, {cores} cores): {len(ns)} runs" for (h, cpu, cores), ns
+                                           in sorted(machines.items(), key=lambda x: str(x[0]))) or "unknown")
+                 + f". Threads per run: {', '.join(str(t) for t in thr) or '?'}. "
+                 f"Run wall times: total {fmt_duration(total)} (h:mm:ss) over {len(rows)} runs, "
+                 f"longest {fmt_duration(max((r.get('wall_seconds') or 0 for r in rows), default=0))}.")
+    return "\n".join(lines) + "\n"
+
+
+def collect(out, names):
+    rows = [analyse(os.path.join(out, n), n) for n in names]
+    return with_increase([r for r in rows if r is not None])
+
+
+def have_parallel():
+    return shutil.which("parallel") is not None
