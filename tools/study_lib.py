@@ -731,6 +731,13 @@ def plot_all(out, rows, dpi=110):
     by = {r["name"]: r for r in rows if r is not None and r.get("curve")}
     written = []
 
+    def save(fig, name):
+        fig.tight_layout()
+        path = os.path.join(pdir, name)
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        written.append(path)
+
     for key, title, panels in GROUPS:
         present = [(t, [n for n in ns if n in by]) for t, ns in panels]
         present = [(t, ns) for t, ns in present if len([n for n in ns if n != "urm"]) > 0]
@@ -752,11 +759,7 @@ def plot_all(out, rows, dpi=110):
         axes[0][0].set_ylim(0, 1.08 * top)  # shared by the panels
         axes[0][0].set_ylabel("vertical stress σ_v (MPa)")
         fig.suptitle(f"{title}\nstress–displacement (dots: peaks)", fontsize=11)
-        fig.tight_layout()
-        p = os.path.join(pdir, f"compare_{key}.png")
-        fig.savefig(p, dpi=dpi)
-        plt.close(fig)
-        written.append(p)
+        save(fig, f"compare_{key}.png")
 
     for n, r in by.items():
         c = r["curve"]
@@ -778,11 +781,7 @@ def plot_all(out, rows, dpi=110):
         h2, l2 = ax2.get_legend_handles_labels()
         ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
         ax.set_title(f"{describe(n)}: crack evolution", fontsize=10)
-        fig.tight_layout()
-        p = os.path.join(pdir, f"cracks_{n}.png")
-        fig.savefig(p, dpi=dpi)
-        plt.close(fig)
-        written.append(p)
+        save(fig, f"cracks_{n}.png")
 
         if r.get("bars"):
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -798,11 +797,7 @@ def plot_all(out, rows, dpi=110):
             fy = r.get("sigma_y_MPa")
             ax.set_title(f"{describe(n)}: bar stress per level"
                          + (f" (yield σ_y = {fy:g} MPa)" if fy else ""), fontsize=10)
-            fig.tight_layout()
-            p = os.path.join(pdir, f"bars_{n}.png")
-            fig.savefig(p, dpi=dpi)
-            plt.close(fig)
-            written.append(p)
+            save(fig, f"bars_{n}.png")
 
         vtk = os.path.join(out, n, "vtk")
         if os.path.isdir(vtk):

@@ -73,6 +73,21 @@ int wait_code(pid_t pid) {
   ::waitpid(pid, &st, 0);
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
+/// Decoding BYTES must throw a CheckpointError whose message holds MESSAGE and the file
+/// name, and leave the target World (hash BEFORE) and run state (rate 42) untouched.
+void expect_rejected(const std::string& bytes, const std::string& what, const std::string& message, World& target,
+                     RunState& tst, const std::string& before) {
+  try {
+    decode_checkpoint(bytes, "f.pm2d", target, tst);
+    ADD_FAILURE() << what << ": accepted";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << what << ": " << e.what();
+    EXPECT_NE(std::string(e.what()).find("f.pm2d"), std::string::npos) << "names the file: " << e.what();
+  }
+  EXPECT_EQ(state_hash(target), before) << what;
+  EXPECT_EQ(tst.solver.rate, 42) << what;
+}
+
 int run_pm2d(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {
   return wait_code(spawn(args, log, env));
 }
@@ -308,15 +323,7 @@ TEST(CheckpointFormat, FrameThatDoesNotMatchTheCaseIsRejected) {
     v.push_back({"plates the case does not have", encode_checkpoint(x, {}), "2 end plates, the case has 0"});
   }
   for (const Variant& c : v) {
-    try {
-      decode_checkpoint(c.bytes, "f.pm2d", target, tst);
-      ADD_FAILURE() << c.what << ": accepted";
-    } catch (const CheckpointError& e) {
-      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << c.what << ": " << e.what();
-      EXPECT_NE(std::string(e.what()).find("f.pm2d"), std::string::npos) << "names the file: " << e.what();
-    }
-    EXPECT_EQ(state_hash(target), before) << c.what;
-    EXPECT_EQ(tst.solver.rate, 42) << c.what;
+    expect_rejected(c.bytes, c.what, c.message, target, tst, before);
     EXPECT_FALSE(target.frame) << c.what;
   }
 }
@@ -385,17 +392,7 @@ TEST(CheckpointFormat, BadFilesAreRejectedAndLeaveTheWorldUntouched) {
       {"bad magic", bad_magic, "not a pm2d checkpoint"},
       {"trailing garbage", good + "xyz", "unexpected bytes after the last section"},
   };
-  for (const auto& c : cases) {
-    try {
-      decode_checkpoint(c.bytes, "f.pm2d", target, tst);
-      ADD_FAILURE() << c.what << ": accepted";
-    } catch (const CheckpointError& e) {
-      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << c.what << ": " << e.what();
-      EXPECT_NE(std::string(e.what()).find("f.pm2d"), std::string::npos) << "names the file: " << e.what();
-    }
-    EXPECT_EQ(state_hash(target), before) << c.what;
-    EXPECT_EQ(tst.solver.rate, 42) << c.what;
-  }
+  for (const auto& c : cases) expect_rejected(c.bytes, c.what, c.message, target, tst, before);
   // Every single-byte corruption of the header and of the first section headers is caught.
   for (std::size_t i = 0; i < 200; ++i) {
     std::string b = good;
