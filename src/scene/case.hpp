@@ -83,6 +83,9 @@ struct LoadingSection {
   double rate = 1e-8;           ///< m/step (density scaling) or m/s (real masses)
   double max_disp = 0.0;        ///< m; 0: derived (2 % of the height)
   double stop_fraction = 0.0;   ///< stop post-peak when σ_v < fraction × peak; 0: off
+  /// The post-peak stop also needs a quasi-static state: kinetic / strain energy ≤ this
+  /// (a fall during a dynamic transient is not the specimen's softening); 0: no condition.
+  double stop_kinetic_ratio = 0.05;
   double adaptive_target = 1e-3;  ///< unbalanced-force ratio target
   double rate_min = 1e-10, rate_max = 1e-7;
 };

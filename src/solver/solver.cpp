@@ -282,8 +282,14 @@ StopReason Solver::check_stop() const {
   // The post-peak criterion is armed only once the peak lies beyond 2 % of the displacement
   // limit: the start-up transient of the platen makes an early, tiny stress spike that
   // must not count as the specimen's peak.
+  // And only in a quasi-static state: under density scaling, the strongly bonded bars make
+  // their linked particles and nodes far heavier than the rest, and at the start of loading
+  // they can overshoot and fall back (a stress hump with kinetic/strain energy ≈ 0.3); such a
+  // fall is not the specimen's softening. The energy tally costs about one step and is done
+  // only on steps where the stress criterion holds.
   if (cs.loading.stop_fraction > 0 && peak_stress > 0 && disp_at_peak >= 0.02 * maxd &&
-      disp() > disp_at_peak && stress() < cs.loading.stop_fraction * peak_stress)
+      disp() > disp_at_peak && stress() < cs.loading.stop_fraction * peak_stress &&
+      (cs.loading.stop_kinetic_ratio <= 0 || measure().kinetic_strain_ratio <= cs.loading.stop_kinetic_ratio))
     return StopReason::PostPeak;
   return StopReason::None;
 }

@@ -55,3 +55,37 @@ TEST(SofteningSpecimen, PeakThenSofteningAndHalvedRateAgrees) {
   EXPECT_NEAR(b.disp_at_peak / a.disp_at_peak, 1.0, 0.03);
   EXPECT_LE(b.peak, a.peak * (1 + 1e-3)) << "a slower rate should not raise the peak";
 }
+
+// The post-peak stop needs a quasi-static state (loading.stop_kinetic_ratio): the same state
+// that stops the run stops it no longer once kinetic energy is added (a rigid-body drift of
+// the whole specimen, which changes no contact force), and stops it again when the condition
+// is switched off or the velocities are restored.
+TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
+  Case cs = load_case(case_path("quick/tiny.toml"));
+  cs.run.max_steps = 0;
+  cs.loading.rate = 2e-8;
+  cs.loading.max_disp = 4e-4;
+  cs.loading.stop_fraction = 0.7;
+  World w = assemble(cs);
+  Solver s(w);
+  while (s.check_stop() == StopReason::None) s.step();
+  ASSERT_EQ(s.check_stop(), StopReason::PostPeak) << "the tiny specimen should soften below 70 % before 0.4 mm";
+  const Monitor m0 = s.measure();
+  EXPECT_LE(m0.kinetic_strain_ratio, cs.loading.stop_kinetic_ratio) << "the real post-peak stop is quasi-static";
+
+  // Drift every particle sideways so that kinetic energy = 0.2 × strain energy.
+  double mass = 0;
+  for (std::size_t i = 0; i < w.P.size(); ++i) mass += w.P.m[i];
+  const double v = std::sqrt(2 * 0.2 * m0.strain / mass);
+  const auto vx0 = w.P.vx;
+  for (std::size_t i = 0; i < w.P.size(); ++i) w.P.vx[i] += v;
+  const Monitor m1 = s.measure();
+  EXPECT_GT(m1.kinetic_strain_ratio, 0.15);
+  EXPECT_NEAR(m1.stress_MPa, m0.stress_MPa, 1e-12) << "the drift changes no force";
+  EXPECT_EQ(s.check_stop(), StopReason::None) << "a fall seen in a dynamic state must not stop the run";
+  w.cs.loading.stop_kinetic_ratio = 0;  // the condition off: the stress criterion alone
+  EXPECT_EQ(s.check_stop(), StopReason::PostPeak);
+  w.cs.loading.stop_kinetic_ratio = cs.loading.stop_kinetic_ratio;
+  w.P.vx = vx0;
+  EXPECT_EQ(s.check_stop(), StopReason::PostPeak);
+}
