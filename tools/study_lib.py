@@ -47,6 +47,7 @@ COLUMNS = [
     ("increase_over_urm_pct", "vs urm (%)"),
     ("disp_at_peak_mm", "δ at peak (mm)"),
     ("E_initial_GPa", "E (GPa)"),
+    ("max_ke_ratio_pre_peak", "max kinetic/strain before peak"),
     ("disp_80_mm", "δ at 80 % post-peak (mm)"),
     ("ductility", "ductility δ80/δpeak"),
     ("ductility_is_lower_bound", "post-peak 80 % not reached"),
@@ -539,6 +540,11 @@ def analyse(run_dir, name):
         r["end_step"] = int(cur["step"][-1])
         cr = [a + b for a, b in zip(cur["cracks_tensile"], cur["cracks_shear"])]
         r["cracks_at_peak"], r["cracks_at_end"] = int(cr[ip]), int(cr[-1])
+        # quasi-static quality of the branch that sets E and the peak: from 10 % of the peak
+        # (where the E fit starts; below it the platen's start-up wave dominates) to the peak
+        ke = cur.get("kinetic_strain_ratio")
+        pre = [ke[i] for i in range(ip + 1) if stress[i] >= 0.1 * stress[ip]] if ke else []
+        r["max_ke_ratio_pre_peak"] = max(pre) if pre else None
         r["cracked_in_compression_at_peak"] = int(cur["cracked_in_compression"][ip])
         r["cracked_in_compression_at_end"] = int(cur["cracked_in_compression"][-1])
         if r["final_disp_mm"] is None:
@@ -603,7 +609,7 @@ def cell(r, key, md):
     if isinstance(v, float) and not md:
         return repr(v)  # the CSV keeps full precision
     if isinstance(v, float):
-        fmts = {"peak_stress_MPa": ".4f", "disp_at_peak_mm": ".3f", "E_initial_GPa": ".4f", "disp_80_mm": ".3f",
+        fmts = {"max_ke_ratio_pre_peak": ".2g", "peak_stress_MPa": ".4f", "disp_at_peak_mm": ".3f", "E_initial_GPa": ".4f", "disp_80_mm": ".3f",
                 "ductility": ".2f", "final_disp_mm": ".3f", "wall_seconds": ".1f", "d_mm": "g"}
         return format(v, fmts.get(key, ".4g"))
     return str(v)
@@ -649,7 +655,7 @@ def write_summary(out, rows):
 
 # the README's table (tools/study --report): the comparison at a glance; the flags show as ≥
 REPORT_KEYS = ["name", "layout", "bond", "plates", "d_mm", "peak_stress_MPa", "increase_over_urm_pct",
-               "disp_at_peak_mm", "E_initial_GPa", "ductility", "bar_max_abs_stress_MPa", "cracks_at_peak",
+               "disp_at_peak_mm", "E_initial_GPa", "max_ke_ratio_pre_peak", "ductility", "bar_max_abs_stress_MPa", "cracks_at_peak",
                "cracks_at_end", "wall_seconds"]
 
 
@@ -660,7 +666,9 @@ def markdown_table(rows, keys=None):
         lines.append("| " + " | ".join(cell(r, k, md=True) for k, _ in cols) + " |")
     notes = ["", "Stress: vertical compressive stress σ_v on the top platen (MPa); δ: top-platen shortening "
              "(mm); ≥ at the peak: the curve was still within 2 % of its peak when the run ended (the peak "
-             "and δ at peak are lower bounds); E: initial modulus (summary.json E_initial_GPa); ductility: δ where the post-peak curve "
+             "and δ at peak are lower bounds); E: initial modulus (summary.json E_initial_GPa); max kinetic/strain "
+             "before peak: the largest kinetic/strain energy ratio of curve.csv from 10 % of the peak (where "
+             "the E fit starts) up to the peak, quasi-static ≲ 0.01, above ≈ 0.05 the early curve and E are dynamic; ductility: δ where the post-peak curve "
              "falls to 80 % of the peak over δ at the peak (≥: the run ended before the curve fell to 80 %, "
              "a lower bound from the last row); bar stresses: largest absolute axial stress at mid-span of each bar level (height "
              "from the base); cracks: tensile + shear cracked contacts; wall time: pm2d's wall_seconds "

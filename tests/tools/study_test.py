@@ -121,7 +121,7 @@ table = rows_of(os.path.join(A, "summary.csv"))
 check([t["name"] for t in table] == ["urm", "l2-sb"], "summary.csv: one row per run, matrix order")
 expected_cols = ["name", "status", "layout", "bond", "plates", "d_mm", "peak_stress_MPa", "peak_is_lower_bound",
                  "increase_over_urm_pct",
-                 "disp_at_peak_mm", "E_initial_GPa", "disp_80_mm", "ductility", "ductility_is_lower_bound",
+                 "disp_at_peak_mm", "E_initial_GPa", "max_ke_ratio_pre_peak", "disp_80_mm", "ductility", "ductility_is_lower_bound",
                  "bar_max_abs_stress_MPa", "cracks_at_peak", "cracked_in_compression_at_peak", "cracks_at_end",
                  "cracked_in_compression_at_end", "final_disp_mm", "steps", "wall_seconds"]
 header = list(table[0].keys()) if table else []
@@ -157,6 +157,9 @@ for t in table:
             d80 = disp[i - 1] + (a - 0.8 * stress[k]) / (a - b) * (disp[i] - disp[i - 1])
             break
     at_peak = stress[-1] >= 0.98 * stress[k]
+    ke = [num(c["kinetic_strain_ratio"]) for c in cur[:ip + 1] if num(c["stress_MPa"]) >= 0.1 * stress[ip]]
+    check(close(num(t["max_ke_ratio_pre_peak"]), max(ke)),
+          f"{n}: max kinetic/strain before the peak {t['max_ke_ratio_pre_peak']} = curve.csv {max(ke)}")
     check(t["peak_is_lower_bound"] == ("true" if at_peak else "false"),
           f"{n}: still-at-peak flag {t['peak_is_lower_bound']}")
     check(t["ductility_is_lower_bound"] == ("false" if d80 is not None else "true"),
