@@ -166,7 +166,8 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   double step_seconds = 0;
   auto state = [&](bool completed) {
     RunState st;
-    st.solver = {s.rate, s.peak_stress, s.disp_at_peak, s.work_ext, s.prev_top_force, s.energy, s.energy_in0, s.last_ratio, s.ratio_avg};
+    st.solver = {s.rate, s.peak_stress, s.disp_at_peak, s.work_ext, s.prev_top_force, s.energy, s.energy_in0,
+                 s.last_ratio, s.ratio_avg, s.qs_peak_stress, s.qs_disp_at_peak};
     st.curve = rec.points();
     st.out = out.cursors();
     st.wall_seconds = prev.wall_seconds + seconds_since(t_wall);
@@ -431,6 +432,9 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   s.rate = st.solver.rate;
   s.peak_stress = st.solver.peak_stress;
   s.disp_at_peak = st.solver.disp_at_peak;
+  const bool old_file = st.solver.qs_peak_stress < 0;  // written before the "stop" section
+  s.qs_peak_stress = old_file ? st.solver.peak_stress : st.solver.qs_peak_stress;
+  s.qs_disp_at_peak = old_file ? st.solver.disp_at_peak : st.solver.qs_disp_at_peak;
   s.work_ext = st.solver.work_ext;
   s.prev_top_force = st.solver.prev_top_force;
   s.energy = st.solver.energy;

@@ -219,7 +219,7 @@ void decode_checkpoint(std::string_view bytes, const std::string& name, World& w
       next = k + 1;
     }
     for (std::size_t k = 0; k < defs.size(); ++k)
-      if (!seen[k] && (!defs[k].present || defs[k].present(fw)))
+      if (!seen[k] && !defs[k].optional && (!defs[k].present || defs[k].present(fw)))
         throw CheckpointError(fmt::format("section '{}' is missing{}", defs[k].tag,
                                           defs[k].needed_because ? fmt::format(" ({})", defs[k].needed_because) : ""));
     if (fw.step != raw.step)

@@ -53,6 +53,9 @@ struct SolverState {
   V2 prev_top_force;
   bool energy = true;
   double energy_in0 = 0, last_ratio = 0, ratio_avg = 0;
+  /// The post-peak stop's quasi-static peak (section "stop"); < 0: the checkpoint predates
+  /// it, and the resumed run takes the peak as quasi-static (the rule of that pm2d).
+  double qs_peak_stress = -1, qs_disp_at_peak = -1;
 };
 
 /// Everything of a run besides the World.

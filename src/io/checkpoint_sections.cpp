@@ -1,6 +1,7 @@
 // The sections of a checkpoint, one writer/reader pair per module (registry: the table at
 // the end). Readers check what the crc cannot: that indices point inside their stores and
 // that batches tile their store, so a file from a buggy writer is rejected, not run.
+#include <cmath>
 #include "io/checkpoint_sections.hpp"
 
 #include <fmt/format.h>
@@ -371,6 +372,16 @@ void read_solver(World&, RunState& st, ByteReader& in) {
   s.energy_in0 = in.get<double>(); s.last_ratio = in.get<double>(); s.ratio_avg = in.get<double>();
 }
 
+// Added after format 1 was in use: optional, so checkpoints written before it still resume.
+void write_stop(World&, const RunState& st, ByteWriter& out) {
+  out.put(st.solver.qs_peak_stress); out.put(st.solver.qs_disp_at_peak);
+}
+void read_stop(World&, RunState& st, ByteReader& in) {
+  st.solver.qs_peak_stress = in.get<double>(); st.solver.qs_disp_at_peak = in.get<double>();
+  // < 0: not known (a state that never ran the rule); the resume takes the peak then
+  if (!std::isfinite(st.solver.qs_peak_stress) || !std::isfinite(st.solver.qs_disp_at_peak))
+    in.fail("non-finite quasi-static peak");
+}
 // CurvePoint is plain numbers (8-byte fields, no padding): stored whole, with its size, so a
 // new monitor field is carried automatically and a layout change is detected.
 static_assert(std::is_trivially_copyable_v<CurvePoint>);
@@ -411,6 +422,7 @@ constexpr CheckpointSectionDef kSections[] = {
     {"links", write_links, read_links, has_frame, kFrameNeeded},
     {"plates", write_plates, read_plates, has_frame, kFrameNeeded},
     {"solver", write_solver, read_solver, nullptr},
+    {"stop", write_stop, read_stop, nullptr, nullptr, true},  // optional: older files lack it
     {"monitors", write_monitors, read_monitors, nullptr},
     {"outputs", write_outputs, read_outputs, nullptr},
 };

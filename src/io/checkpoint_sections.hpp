@@ -27,6 +27,9 @@ struct CheckpointSectionDef {
   bool (*present)(const World& w);
   /// Why a present section is needed, for the "missing" message (nullptr: nothing to add).
   const char* needed_because = nullptr;
+  /// Written whenever `present` says so, but a file without it is still read (a section
+  /// added later; its reader's defaults stand for the older files).
+  bool optional = false;
 };
 
 std::span<const CheckpointSectionDef> checkpoint_sections();

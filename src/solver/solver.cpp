@@ -206,6 +206,7 @@ void Solver::step() {
     if (frame_) frame_->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
   }
   ++w_.step;
+  sample_quasi_static_peak();
 }
 
 void Solver::step_reference() {
@@ -219,6 +220,21 @@ void Solver::step_reference() {
   integrate_omp();
   if (frame_) frame_->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
   ++w_.step;
+  sample_quasi_static_peak();
+}
+
+// Every guard interval, and only while σ_v exceeds the reference (the rising branch): one
+// energy tally, about the cost of a step, i.e. ≤ 1 % of the run. Only runs with a post-peak
+// stop pay it.
+void Solver::sample_quasi_static_peak() {
+  const LoadingSection& L = w_.cs.loading;
+  if (L.stop_fraction <= 0 || L.stop_kinetic_ratio <= 0) return;
+  if (w_.step % std::max<std::uint64_t>(1, w_.cs.solver.guard_every_steps) != 0) return;
+  const double s = stress();
+  if (s > qs_peak_stress && measure().kinetic_strain_ratio <= L.stop_kinetic_ratio) {
+    qs_peak_stress = s;
+    qs_disp_at_peak = disp();
+  }
 }
 
 Monitor Solver::measure() const {
@@ -282,14 +298,18 @@ StopReason Solver::check_stop() const {
   // The post-peak criterion is armed only once the peak lies beyond 2 % of the displacement
   // limit: the start-up transient of the platen makes an early, tiny stress spike that
   // must not count as the specimen's peak.
-  // And only in a quasi-static state: under density scaling, the strongly bonded bars make
-  // their linked particles and nodes far heavier than the rest, and at the start of loading
-  // they can overshoot and fall back (a stress hump with kinetic/strain energy ≈ 0.3); such a
-  // fall is not the specimen's softening. The energy tally costs about one step and is done
-  // only on steps where the stress criterion holds.
-  if (cs.loading.stop_fraction > 0 && peak_stress > 0 && disp_at_peak >= 0.02 * maxd &&
-      disp() > disp_at_peak && stress() < cs.loading.stop_fraction * peak_stress &&
-      (cs.loading.stop_kinetic_ratio <= 0 || measure().kinetic_strain_ratio <= cs.loading.stop_kinetic_ratio))
+  // And only quasi-statically (loading.stop_kinetic_ratio > 0): under density scaling the
+  // strongly bonded bars make their linked particles and nodes far heavier than the rest, and
+  // at the start of loading they can overshoot and fall back (a stress hump with kinetic /
+  // strain energy ≈ 0.3, no cracking); neither that hump is the specimen's peak nor its fall
+  // the softening. So the reference is the largest σ_v sampled in a quasi-static state, and
+  // the state must be quasi-static when the stop is taken (one energy tally, only on steps
+  // where the stress criterion holds).
+  const bool qs = cs.loading.stop_kinetic_ratio > 0;
+  const double pk = qs ? qs_peak_stress : peak_stress, dpk = qs ? qs_disp_at_peak : disp_at_peak;
+  if (cs.loading.stop_fraction > 0 && pk > 0 && dpk >= 0.02 * maxd && disp() > dpk &&
+      stress() < cs.loading.stop_fraction * pk &&
+      (!qs || measure().kinetic_strain_ratio <= cs.loading.stop_kinetic_ratio))
     return StopReason::PostPeak;
   return StopReason::None;
 }

@@ -76,6 +76,11 @@ class Solver {
   double energy_in0 = 0;    ///< kinetic + strain energy at set-up (for the guard)
   double last_ratio = 0;    ///< unbalanced ratio at the last adaptive update
   double ratio_avg = 0;     ///< its exponential average (adaptive control state)
+  /// The post-peak stop's reference (loading.stop_kinetic_ratio > 0): the largest σ_v seen
+  /// in a quasi-static state, sampled every solver.guard_every_steps. A peak reached in a
+  /// dynamic state (kinetic/strain above the limit) does not count.
+  double qs_peak_stress = 0;   ///< Pa
+  double qs_disp_at_peak = 0;  ///< m
 
   /// Run the step's parallel region even for a small scene (tests of the parallel path).
   void set_parallel(bool on) { parallel_ = on; }
@@ -87,6 +92,7 @@ class Solver {
   void integrate_omp();
   void walls_single();
   void adapt_rate_single(double ratio);
+  void sample_quasi_static_peak();
   std::vector<double> sum_scratch_;
   World& w_;
   FrameModule* frame_ = nullptr;  ///< w_.frame, or null: the step's only branch on it

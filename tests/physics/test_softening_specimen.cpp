@@ -72,6 +72,9 @@ TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
   ASSERT_EQ(s.check_stop(), StopReason::PostPeak) << "the tiny specimen should soften below 70 % before 0.4 mm";
   const Monitor m0 = s.measure();
   EXPECT_LE(m0.kinetic_strain_ratio, cs.loading.stop_kinetic_ratio) << "the real post-peak stop is quasi-static";
+  // This specimen's peak is quasi-static: the sampled reference (every 100 steps) is the peak.
+  EXPECT_NEAR(s.qs_peak_stress / s.peak_stress, 1.0, 2e-3);
+  EXPECT_GT(s.qs_peak_stress, 0.99 * s.peak_stress);
 
   // Drift every particle sideways so that kinetic energy = 0.2 × strain energy.
   double mass = 0;
@@ -87,5 +90,14 @@ TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
   EXPECT_EQ(s.check_stop(), StopReason::PostPeak);
   w.cs.loading.stop_kinetic_ratio = cs.loading.stop_kinetic_ratio;
   w.P.vx = vx0;
+  EXPECT_EQ(s.check_stop(), StopReason::PostPeak);
+
+  // A higher peak reached in a dynamic state (here: the overall peak raised, the quasi-static
+  // reference put where the present stress is 80 % of it) is not the reference of the stop.
+  const double qs0 = s.qs_peak_stress;
+  s.peak_stress = 3 * qs0;
+  s.qs_peak_stress = s.stress() / 0.8;
+  EXPECT_EQ(s.check_stop(), StopReason::None) << "σ_v is above 70 % of the quasi-static peak";
+  w.cs.loading.stop_kinetic_ratio = 0;  // the condition off: the overall peak is the reference
   EXPECT_EQ(s.check_stop(), StopReason::PostPeak);
 }
