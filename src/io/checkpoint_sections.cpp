@@ -1,13 +1,13 @@
 // The sections of a checkpoint, one writer/reader pair per module (registry: the table at
 // the end). Readers check what the crc cannot: that indices point inside their stores and
 // that batches tile their store, so a file from a buggy writer is rejected, not run.
-#include <cmath>
 #include "io/checkpoint_sections.hpp"
 
 #include <fmt/format.h>
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>

@@ -224,8 +224,7 @@ void Solver::step_reference() {
 }
 
 // Every guard interval, and only while σ_v exceeds the reference (the rising branch): one
-// energy tally, about the cost of a step, i.e. ≤ 1 % of the run. Only runs with a post-peak
-// stop pay it.
+// energy tally (measure()) per interval. Only runs with a post-peak stop pay it.
 void Solver::sample_quasi_static_peak() {
   const LoadingSection& L = w_.cs.loading;
   if (L.stop_fraction <= 0 || L.stop_kinetic_ratio <= 0) return;

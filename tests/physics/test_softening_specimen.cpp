@@ -74,7 +74,6 @@ TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
   EXPECT_LE(m0.kinetic_strain_ratio, cs.loading.stop_kinetic_ratio) << "the real post-peak stop is quasi-static";
   // This specimen's peak is quasi-static: the sampled reference (every 100 steps) is the peak.
   EXPECT_NEAR(s.qs_peak_stress / s.peak_stress, 1.0, 2e-3);
-  EXPECT_GT(s.qs_peak_stress, 0.99 * s.peak_stress);
 
   // Drift every particle sideways so that kinetic energy = 0.2 × strain energy.
   double mass = 0;

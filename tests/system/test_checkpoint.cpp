@@ -336,6 +336,8 @@ TEST(CheckpointFormat, RoundTripRestoresTheExactState) {
   RunState st;
   st.solver.rate = s.rate;
   st.solver.peak_stress = s.peak_stress;
+  st.solver.qs_peak_stress = 0.75 * s.peak_stress;
+  st.solver.qs_disp_at_peak = 1.5e-6;
   CurveRecorder rec(w);
   rec.record(s);
   st.curve = rec.points();
@@ -347,36 +349,21 @@ TEST(CheckpointFormat, RoundTripRestoresTheExactState) {
   EXPECT_EQ(state_hash(r), state_hash(w));
   EXPECT_EQ(r.step, 300u);
   EXPECT_EQ(rs.solver.peak_stress, s.peak_stress);
+  EXPECT_EQ(rs.solver.qs_peak_stress, st.solver.qs_peak_stress);
+  EXPECT_EQ(rs.solver.qs_disp_at_peak, st.solver.qs_disp_at_peak);
   ASSERT_EQ(rs.curve.size(), 1u);
   EXPECT_EQ(rs.curve[0].m.stress_MPa, st.curve[0].m.stress_MPa);
   EXPECT_TRUE(diff_cases(r.cs, w.cs).empty());
   EXPECT_EQ(encode_checkpoint(r, rs), bytes) << "encoding is a function of the state";
-}
 
-// The "stop" section (the post-peak stop's quasi-static peak) came after the format was in
-// use: it round-trips, and a file without it (an older pm2d's) is still read, with the
-// "absent" marker that makes a resumed run take its peak as quasi-static.
-TEST(CheckpointFormat, OptionalStopSectionRoundTripsAndOlderFilesWithoutItAreRead) {
-  Threads t(1);
-  World w = assemble(tiny_case());
-  Solver s(w);
-  for (int i = 0; i < 200; ++i) s.step();
-  RunState st;
-  st.solver.peak_stress = s.peak_stress;
-  st.solver.qs_peak_stress = 0.75 * s.peak_stress;
-  st.solver.qs_disp_at_peak = 1.5e-6;
-  const std::string bytes = encode_checkpoint(w, st);
-  World r;
-  RunState rs;
-  decode_checkpoint(bytes, "memory", r, rs);
-  EXPECT_EQ(rs.solver.qs_peak_stress, st.solver.qs_peak_stress);
-  EXPECT_EQ(rs.solver.qs_disp_at_peak, st.solver.qs_disp_at_peak);
+  // The "stop" section (the post-peak stop's quasi-static peak) came after the format was in
+  // use: a file without it (an older pm2d's) is still read, with the "absent" marker that
+  // makes a resumed run take its peak as quasi-static. A required section is still required.
   World o;
   RunState os;
   decode_checkpoint(drop_sections(bytes, {"stop"}), "older", o, os);
   EXPECT_EQ(state_hash(o), state_hash(w));
   EXPECT_LT(os.solver.qs_peak_stress, 0) << "absent, not zero: the resume rule tells the two apart";
-  // A required section is still required.
   World b;
   RunState bs;
   EXPECT_THROW(decode_checkpoint(drop_sections(bytes, {"solver"}), "no solver", b, bs), CheckpointError);
