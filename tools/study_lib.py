@@ -876,5 +876,49 @@ def collect(out, names):
     return with_increase([r for r in rows if r is not None])
 
 
+# what --archive keeps of a run: everything the tables, plots and the skip need, not the VTK
+# series (≈ 10 MB a frame on the full wall) nor the checkpoints
+ARCHIVE_RUN_FILES = ("summary.json", "curve.csv", "bars.csv", "case.resolved.toml")
+
+
+def _copy_atomic(src, dst):
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    shutil.copy2(src, dst + ".tmp")
+    os.replace(dst + ".tmp", dst)
+
+
+def archive(out, dest, names):
+    """Copy the light results of the runs in OUT that have a summary.json into DEST, in the
+    study folder's own layout: per run its case (OUT/cases), invocation record and log
+    (OUT/logs) and pm2d's summary.json, curve.csv, bars.csv and case.resolved.toml, plus the
+    study's tables and plots. DEST may hold an earlier archive: files are replaced one by one
+    (each written to a temporary name, then renamed). Copied back into a study folder at the
+    same absolute path, completed runs are skipped (same case text) and --collect rebuilds the
+    tables, keeping the damage maps already in plots/. Returns the names archived."""
+    done = []
+    for n in names:
+        d = os.path.join(out, n)
+        if not os.path.exists(os.path.join(d, "summary.json")):
+            continue
+        files = [os.path.join(n, f) for f in ARCHIVE_RUN_FILES if os.path.exists(os.path.join(d, f))]
+        files += [os.path.relpath(p, out) for p in (case_path(out, n), record_path(out, n), log_path(out, n))
+                  if os.path.exists(p)]
+        pdir = os.path.join(out, "plots")
+        if os.path.isdir(pdir):
+            files += [os.path.join("plots", p) for p in sorted(os.listdir(pdir))
+                      if p.endswith(".png") and (p.startswith(f"damage_{n}_") or p in (f"cracks_{n}.png", f"bars_{n}.png"))]
+        for f in files:
+            _copy_atomic(os.path.join(out, f), os.path.join(dest, f))
+        done.append(n)
+    for f in ("summary.csv", "summary.md"):
+        if os.path.exists(os.path.join(out, f)):
+            _copy_atomic(os.path.join(out, f), os.path.join(dest, f))
+    pdir = os.path.join(out, "plots")
+    for p in sorted(os.listdir(pdir)) if os.path.isdir(pdir) else []:
+        if p.startswith("compare_") and p.endswith(".png"):
+            _copy_atomic(os.path.join(pdir, p), os.path.join(dest, "plots", p))
+    return done
+
+
 def have_parallel():
     return shutil.which("parallel") is not None

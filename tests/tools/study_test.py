@@ -13,7 +13,10 @@ Runs urm and l2-sb of the quick matrix, each limited to a few thousand steps, an
  5. --slurm writes a job-array script for the selected runs that bash accepts, and one array
     task run here as Slurm would completes its run; a changed case starts that run again; a
     run locked by another process is left alone;
- 6. --collect writes the plots, --report the README block.
+ 6. --collect writes the plots, --report the README block;
+ 7. --archive copies the light results without VTK or checkpoints; copied into a fresh study
+    folder, the runs are skipped and --collect rebuilds the same summary.csv, keeping the
+    damage maps.
 Exit code = verdict.
 """
 import csv
@@ -304,4 +307,29 @@ check(all(os.path.getsize(os.path.join(A, "plots", x)) > 5000 for x in plots if 
 r = study("--report", "--quick", "--out", A)
 check(r.returncode == 0 and "| urm |" in r.stdout and "| l2-sb |" in r.stdout and "Threads per run" in r.stdout,
       "--report: the table and the machine line")
+
+# 7. --archive, then the archive copied into a fresh study folder
+D, E = os.path.join(work, "D"), os.path.join(work, "E")
+r = study("--archive", D, "--quick", "--out", A)
+kept = sorted(os.path.relpath(os.path.join(dp, f), D) for dp, _, fs in os.walk(D) for f in fs)
+check(r.returncode == 0 and "archived 2 runs" in r.stdout, f"--archive: exit 0, 2 runs (got {r.returncode})")
+need = [f"{n}/{f}" for n in S for f in ("summary.json", "curve.csv", "bars.csv", "case.resolved.toml")
+        if os.path.exists(os.path.join(A, n, f))] + \
+       [f"cases/{n}.toml" for n in S] + [f"logs/{n}.runs.json" for n in S] + \
+       ["summary.csv", "summary.md", "plots/compare_levels.png", "plots/damage_urm_peak.png", "plots/bars_l2-sb.png"]
+check(all(x in kept for x in need), f"--archive: kept {[x for x in need if x not in kept]} missing" if
+      not all(x in kept for x in need) else "--archive: tables, plots and each run's light files kept")
+check(not any("/vtk/" in x or "checkpoints" in x or x.endswith(".tmp") for x in kept),
+      "--archive: no VTK series, checkpoints or temporary files")
+shutil.copytree(D, E)
+r = study(*[E if x == A else x for x in common], "--jobs", "2", "--threads", "1", "--executor", "pool")
+check(r.returncode == 0 and all(f"{n}: skip (completed" in r.stdout for n in S),
+      "archive copied into a fresh study folder: both runs skipped")
+r = study("--collect", "--quick", "--out", E)
+check(r.returncode == 0 and open(os.path.join(E, "summary.csv")).read() == open(os.path.join(A, "summary.csv")).read(),
+      "archive copied back: --collect rebuilds the same summary.csv")
+check(os.path.getsize(os.path.join(E, "plots", "damage_l2-sb_end.png")) > 5000,
+      "archive copied back: the damage maps (no VTK there) are kept")
+r = study("--archive", A, "--quick", "--out", A)
+check(r.returncode == 2 and "study folder itself" in r.stderr, "--archive into the study folder: a usage error")
 finish()
