@@ -215,8 +215,14 @@ inline double update(const Params& p, double A, double d, double dun, double dus
   s.Fs = Fs;
 
   if constexpr (Energy && V != Variant::Elastic) {
-    // ½(F_old+F_new)Δu − Δ(½F²/k) = ½(F_old+F_new)(F_tr−F_new)/k, per direction.
-    return 0.5 * (Fn_old + Fn) * (Fn_tr - Fn) / kn + 0.5 * (Fs_old + Fs) * (Fs_tr - Fs) / ks;
+    // ½(F_old+F_new)Δu − Δ(½F²/k) = ½(F_old+F_new)(F_tr−F_new)/k, per direction. A direction
+    // the mapping did not clip contributes exactly 0, so its division is skipped (most
+    // contacts on most steps): the same sum up to the sign of a zero term, and the
+    // accumulators start at +0, so the tallies are bitwise those of the unbranched form.
+    double e = 0.0;
+    if (Fn != Fn_tr) e += 0.5 * (Fn_old + Fn) * (Fn_tr - Fn) / kn;
+    if (Fs != Fs_tr) e += 0.5 * (Fs_old + Fs) * (Fs_tr - Fs) / ks;
+    return e;
   } else {
     return 0.0;
   }
