@@ -76,7 +76,6 @@ material = "stone"
 through_stone_heights_rel = [0.25, 0.5, 0.75]
 [materials]
 law = "elastic"
-new_contacts = true
 ss.E_bar = 1.5e9         # dotted key inside [materials]
 [materials.platen]
 mu = 0.6
@@ -85,6 +84,8 @@ mass = "real"
 [loading]
 mode = "adaptive"
 max_disp = 0.004
+[output]
+vtk = false
 )");
   const Case c = load_case(p, {});
   EXPECT_EQ(c.run.max_steps, 1000000u);
@@ -95,13 +96,23 @@ max_disp = 0.004
   EXPECT_EQ(c.specimen.material, Material::Stone);
   EXPECT_EQ(c.specimen.through_stone_heights_rel, (std::vector<double>{0.25, 0.5, 0.75}));
   EXPECT_EQ(c.materials.law, LawKind::Elastic);
-  EXPECT_TRUE(c.materials.new_contacts);
   EXPECT_EQ(c.materials.ss.E_bar, 1.5e9);
   EXPECT_EQ(c.materials.platen.mu, 0.6);
   EXPECT_EQ(c.materials.platen.E_bar, default_mortar_material().E_bar);
   EXPECT_EQ(c.solver.mass, MassMode::Real);
   EXPECT_EQ(c.loading.mode, LoadingMode::Adaptive);
   EXPECT_EQ(c.loading.max_disp, 0.004);
+  EXPECT_FALSE(c.output.vtk);
+}
+
+TEST_F(CaseFile, NewContactsAreRefusedUntilImplemented) {
+  // MODEL.md §2.1's optional overlap contacts do not exist yet: true must not run silently
+  // without them, from a file or from --set; false (the default) is accepted.
+  const std::string p = write("nc.toml", "[run]\nname = \"x\"\n[materials]\nnew_contacts = true\n");
+  expect_error([&] { load_case(p, {}); }, {p, "line 4", "'materials.new_contacts'", "not implemented"});
+  const std::string q = write("nc2.toml", "[materials]\nnew_contacts = false\n");
+  EXPECT_FALSE(load_case(q, {}).materials.new_contacts);
+  expect_error([&] { load_case(q, {"materials.new_contacts=true"}); }, {"--set", "'materials.new_contacts'", "not implemented"});
 }
 
 TEST_F(CaseFile, DottedKeyInsideTable) {
