@@ -188,6 +188,12 @@ def plot_damage(P, C, title, path, dpi):
     pts = C["points"][:, :2]
     dmg = np.clip(C["cell"]["damage"], 0.0, 1.0) if "damage" in C["cell"] else np.zeros(len(conn))
     seg = np.stack([pts[conn[:, 0]], pts[conn[:, 1]]], axis=1)
+    # A contact whose particles have separated far (a fragment expelled past a platen late in
+    # the post-peak: the bonded set is fixed, MODEL.md §2.1) would be drawn as a long line
+    # across the picture; such contacts (longer than 4 largest diameters) are counted instead.
+    far = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) > 8.0 * float(np.max(r)) if len(r) else np.zeros(len(seg), bool)
+    n_all, n_damaged, n_cracked = len(dmg), int((dmg > 0).sum()), int((dmg >= 1).sum())
+    seg, dmg = seg[~far], dmg[~far]
     fig, ax = new_axes(xy, r)
     intact = dmg <= 0
     ax.add_collection(LineCollection(seg[intact], colors=[(0.8, 0.8, 0.8, 1.0)], linewidths=0.15))
@@ -198,9 +204,8 @@ def plot_damage(P, C, title, path, dpi):
     ax.add_collection(lc)
     cb = fig.colorbar(lc, ax=ax, fraction=0.05, pad=0.02)
     cb.set_label("damage D")
-    cracked = int((dmg >= 1).sum())
-    ax.set_title(f"{title}\ncontacts {len(dmg)}, damaged {int((~intact).sum())}, cracked (D = 1) {cracked}",
-                 fontsize=9)
+    ax.set_title(f"{title}\ncontacts {n_all}, damaged {n_damaged}, cracked (D = 1) {n_cracked}"
+                 + (f"; {int(far.sum())} of particles far apart not drawn" if far.any() else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
