@@ -250,12 +250,14 @@ std::string other_value(const KeyInfo& k, const std::string& current) {
 TEST_F(CaseFile, ResolvedRoundTripIsExact) {
   const Case defaults;
   std::vector<std::string> sets;
+  // materials.new_contacts has one accepted value (true is refused until implemented).
   for (const KeyInfo& k : case_schema())
-    sets.push_back(fmt::format("{}={}", k.key, other_value(k, format_key(defaults, k.key))));
+    if (k.key != "materials.new_contacts")
+      sets.push_back(fmt::format("{}={}", k.key, other_value(k, format_key(defaults, k.key))));
   const std::string p = write("start.toml", "");
   const Case a = load_case(p, sets);
-  // Every key was changed, so the round trip below cannot pass by defaults alone.
-  EXPECT_EQ(diff_cases(a, defaults).size(), case_schema().size());
+  // Every other key was changed, so the round trip below cannot pass by defaults alone.
+  EXPECT_EQ(diff_cases(a, defaults).size(), case_schema().size() - 1);
 
   const std::string text = resolved_toml(a);
   EXPECT_NE(text.find("[meta]\nversion = "), std::string::npos);
