@@ -191,7 +191,7 @@ def plot_damage(P, C, title, path, dpi):
     # A contact whose particles have separated far (a fragment expelled past a platen late in
     # the post-peak: the bonded set is fixed, MODEL.md §2.1) would be drawn as a long line
     # across the picture; such contacts (longer than 4 largest diameters) are counted instead.
-    far = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) > 8.0 * float(np.max(r)) if len(r) else np.zeros(len(seg), bool)
+    far = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) > 8.0 * float(np.max(r))
     n_all, n_damaged, n_cracked = len(dmg), int((dmg > 0).sum()), int((dmg >= 1).sum())
     seg, dmg = seg[~far], dmg[~far]
     fig, ax = new_axes(xy, r)

@@ -895,28 +895,19 @@ def archive(out, dest, names):
     (each written to a temporary name, then renamed). Copied back into a study folder at the
     same absolute path, completed runs are skipped (same case text) and --collect rebuilds the
     tables, keeping the damage maps already in plots/. Returns the names archived."""
-    done = []
-    for n in names:
-        d = os.path.join(out, n)
-        if not os.path.exists(os.path.join(d, "summary.json")):
-            continue
-        files = [os.path.join(n, f) for f in ARCHIVE_RUN_FILES if os.path.exists(os.path.join(d, f))]
+    pdir = os.path.join(out, "plots")
+    plots = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []
+    done = [n for n in names if os.path.exists(os.path.join(out, n, "summary.json"))]
+    files = [f for f in ("summary.csv", "summary.md") if os.path.exists(os.path.join(out, f))]
+    files += [os.path.join("plots", p) for p in plots if p.startswith("compare_")]
+    for n in done:
+        files += [os.path.join(n, f) for f in ARCHIVE_RUN_FILES if os.path.exists(os.path.join(out, n, f))]
         files += [os.path.relpath(p, out) for p in (case_path(out, n), record_path(out, n), log_path(out, n))
                   if os.path.exists(p)]
-        pdir = os.path.join(out, "plots")
-        if os.path.isdir(pdir):
-            files += [os.path.join("plots", p) for p in sorted(os.listdir(pdir))
-                      if p.endswith(".png") and (p.startswith(f"damage_{n}_") or p in (f"cracks_{n}.png", f"bars_{n}.png"))]
-        for f in files:
-            _copy_atomic(os.path.join(out, f), os.path.join(dest, f))
-        done.append(n)
-    for f in ("summary.csv", "summary.md"):
-        if os.path.exists(os.path.join(out, f)):
-            _copy_atomic(os.path.join(out, f), os.path.join(dest, f))
-    pdir = os.path.join(out, "plots")
-    for p in sorted(os.listdir(pdir)) if os.path.isdir(pdir) else []:
-        if p.startswith("compare_") and p.endswith(".png"):
-            _copy_atomic(os.path.join(pdir, p), os.path.join(dest, "plots", p))
+        files += [os.path.join("plots", p) for p in plots
+                  if p.startswith(f"damage_{n}_") or p in (f"cracks_{n}.png", f"bars_{n}.png")]
+    for f in files:
+        _copy_atomic(os.path.join(out, f), os.path.join(dest, f))
     return done
 
 
