@@ -124,28 +124,13 @@ def toml_value(v):
     raise TypeError(f"cannot write {v!r} as TOML")
 
 
-def chain_files(path):
-    """PATH and the files it is based on, nearest first."""
-    out = [os.path.abspath(path)]
-    with open(path, "rb") as f:
-        doc = tomllib.load(f)
-    if "base" in doc:
-        b = doc["base"]
-        out += chain_files(b if os.path.isabs(b) else os.path.join(os.path.dirname(path), b))
-    return out
-
-
-def inputs_digest(name, quick):
-    """sha256 of the case files a run is made of (its chain, quick.toml): part of the study's
-    case text, so editing cases/walls/urm.toml makes every run based on it start again."""
-    h = hashlib.sha256()
-    files = chain_files(os.path.join(WALLS, name + ".toml")) + ([QUICK] if quick else [])
-    for p in files:
-        h.update(os.path.relpath(p, ROOT).encode() + b"\0")
-        with open(p, "rb") as f:
-            h.update(f.read())
-        h.update(b"\0")
-    return h.hexdigest()[:16]
+def inputs_digest(effective):
+    """sha256 of the values a run is made of: its case chain merged (and the quick overrides),
+    as canonical JSON. Part of the study's case text, so changing a value in
+    cases/walls/urm.toml makes every run based on it start again, while comments, layout and
+    key order do not (a 70-minute run is not repeated for an edited comment)."""
+    canon = json.dumps(effective, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
 
 def case_path(out, name):
@@ -163,7 +148,7 @@ def record_path(out, name):
 def case_text(name, quick, max_steps):
     """OUT/cases/<name>.toml: the matrix case as base, the quick overrides and the study's own
     keys as dotted keys at the top level (no table is opened twice), and a digest of the input
-    files. It fully describes the run: a changed text means the run must start again."""
+    values. It fully describes the run: a changed text means the run must start again."""
     over = {"run": {"name": name}}
     if quick:
         with open(QUICK, "rb") as f:
@@ -173,6 +158,7 @@ def case_text(name, quick, max_steps):
         deep_merge(over, q)
     base = os.path.join(WALLS, name + ".toml")
     eff = deep_merge(load_chain(base), over)
+    digest = inputs_digest(eff)
     loading = eff.get("loading", {})
     height = eff.get("specimen", {}).get("height", 1.20)
     max_disp = loading.get("max_disp", 0.0) or 0.02 * height  # 0: 2 % of the height (schema)
@@ -190,7 +176,7 @@ def case_text(name, quick, max_steps):
         deep_merge(over, {"run": {"max_steps": int(max_steps)}})
     lines = [f"# written by tools/study{' --quick' if quick else ''}: the matrix case {name}"
              + (" with the overrides of cases/walls/quick.toml" if quick else ""),
-             f"# inputs {inputs_digest(name, quick)} (sha256 of the case chain"
+             f"# inputs {digest} (sha256 of the values of the case chain"
              + (" and quick.toml" if quick else "") + "; another digest: the run starts again)",
              f"base = {toml_value(base)}"]
     lines += [f"{k} = {toml_value(v)}" for k, v in flatten(over)]

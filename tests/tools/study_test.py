@@ -285,6 +285,27 @@ r = study("--run-one", "l2-sb", "--quick", "--max-steps", "1500", "--out", C, "-
 sc = jload(os.path.join(C, "l2-sb", "summary.json")) if os.path.exists(os.path.join(C, "l2-sb", "summary.json")) else {}
 check(r.returncode == 0 and "the case changed" in r.stdout and sc.get("steps") == 1500,
       f"changed case (max steps 1000 → 1500): run again ({sc.get('steps')} steps)")
+# the case text follows the values of the case chain, not its comments or layout: on a copy
+# of cases/walls, a comment added to urm.toml (the base of every run) keeps l3-sb's case text,
+# a changed value in urm.toml changes it
+sys.path.insert(0, os.path.join(root, "tools"))
+import study_lib  # noqa: E402
+walls = os.path.join(work, "walls")
+shutil.copytree(study_lib.WALLS, walls)
+study_lib.WALLS, study_lib.QUICK = walls, os.path.join(walls, "quick.toml")
+t0 = study_lib.case_text("l3-sb", False, None)
+with open(os.path.join(walls, "urm.toml"), "a") as f:
+    f.write("\n# a note added by a user\n\n")
+t1 = study_lib.case_text("l3-sb", False, None)
+with open(os.path.join(walls, "urm.toml")) as f:
+    u = f.read()
+check("\nrate = 5e-9" in u, "urm.toml sets loading.rate = 5e-9 (the line the next check edits)")
+with open(os.path.join(walls, "urm.toml"), "w") as f:
+    f.write(u.replace("\nrate = 5e-9", "\nrate = 4e-9"))
+t2 = study_lib.case_text("l3-sb", False, None)
+check(t1 == t0 and t2 != t0 and t2.splitlines()[1] != t0.splitlines()[1],
+      "case text: a comment in the base urm.toml keeps it, a changed value changes its digest")
+
 import fcntl  # noqa: E402
 with open(os.path.join(C, "logs", "l2-sb.lock"), "a") as lk:  # as if another process ran l2-sb
     fcntl.lockf(lk, fcntl.LOCK_EX | fcntl.LOCK_NB)
