@@ -712,6 +712,44 @@ def _style(name):
     return dict(color=col, ls=ls, lw=lw)
 
 
+def overview_figure(plt, rows):
+    """Every run against urm in one picture: the peak increase (%) and the ductility
+    δ80/δpeak, one bar per run in the order of the table, coloured as in the curve plots.
+    Lower bounds (the run ended at its peak, or before the curve fell to 80 %) are hatched
+    and marked ≥."""
+    urm = next(r for r in rows if r["name"] == "urm")
+    runs = [r for r in rows if r["name"] != "urm"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.5, 0.32 * len(runs) + 1.8), sharey=True)
+    ys = list(range(len(runs)))[::-1]
+    for y, r in zip(ys, runs):
+        col = _style(r["name"])["color"]
+        gain, duct = r.get("increase_over_urm_pct"), r.get("ductility")
+        if gain is not None:
+            lb = r.get("peak_is_lower_bound")
+            a1.barh(y, gain, color=col, alpha=0.8, hatch="//" if lb else None, edgecolor="k", lw=0.4)
+            a1.text(gain, y, f" {'≥ ' if lb else ''}{gain:+.1f}", va="center",
+                    ha="left" if gain >= 0 else "right", fontsize=7)
+        if duct is not None:
+            lb = not r.get("disp_80_reached", True) or r.get("peak_is_lower_bound")
+            a2.barh(y, duct, color=col, alpha=0.8, hatch="//" if lb else None, edgecolor="k", lw=0.4)
+            a2.text(duct, y, f" {'≥ ' if lb else ''}{duct:.2f}", va="center", fontsize=7)
+    a1.axvline(0.0, color="k", lw=0.8)
+    a1.set_yticks(ys, [describe(r["name"]) for r in runs], fontsize=7)
+    a1.set_xlabel(f"peak stress over urm ({urm['peak_stress_MPa']:.3f} MPa), %")
+    if urm.get("ductility"):
+        a2.axvline(urm["ductility"], color="k", lw=1.2, ls="--")
+        a2.set_xlabel(f"ductility δ80/δpeak (dashed: urm, {urm['ductility']:.2f})")
+    else:
+        a2.set_xlabel("ductility δ80/δpeak")
+    for a in (a1, a2):
+        a.grid(axis="x", alpha=0.3)
+        lo, hi = a.get_xlim()
+        pad = 0.15 * (hi - lo)  # room for the labels on either side
+        a.set_xlim(lo - pad if lo < 0 else lo, hi + pad)
+    fig.suptitle("Every run against the unreinforced wall (hatched, ≥: lower bounds)", fontsize=10)
+    return fig
+
+
 def plot_all(out, rows, dpi=110):
     import matplotlib
     matplotlib.use("Agg")
@@ -754,6 +792,9 @@ def plot_all(out, rows, dpi=110):
         axes[0][0].set_ylabel("vertical stress σ_v (MPa)")
         fig.suptitle(f"{title}\nstress–displacement (dots: peaks)", fontsize=11)
         save(fig, f"compare_{key}.png")
+
+    if "urm" in by and len(by) > 1:
+        save(overview_figure(plt, [r for r in rows if r is not None and r["name"] in by]), "overview.png")
 
     for n, r in by.items():
         c = r["curve"]
@@ -835,7 +876,9 @@ def report(out, rows, quick, link_base=None):
     if os.path.isdir(pdir):
         pl = sorted(os.listdir(pdir))
         comp = [p for p in pl if p.startswith("compare_")]
-        lines.append("Stress–displacement comparisons: " + ", ".join(f"[{p[8:-4]}]({rel}/plots/{p})" for p in comp)
+        lines.append(("[Overview against urm](" + rel + "/plots/overview.png) (peak increase, ductility). "
+                      if "overview.png" in pl else "")
+                     + "Stress–displacement comparisons: " + ", ".join(f"[{p[8:-4]}]({rel}/plots/{p})" for p in comp)
                      + f". Per run, in `{rel}/plots/`: `cracks_NAME.png`, `bars_NAME.png`, "
                        f"`damage_NAME_peak.png`, `damage_NAME_end.png` "
                        f"({len(pl)} pictures).")

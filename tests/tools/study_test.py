@@ -320,7 +320,7 @@ check(r.returncode != 0 and "l9-xx" in (r.stdout + r.stderr), "--run-one with a 
 # 6. --collect (plots) and --report
 r = study("--collect", "--quick", "--out", A)
 plots = sorted(os.listdir(os.path.join(A, "plots"))) if os.path.isdir(os.path.join(A, "plots")) else []
-need = ["compare_levels.png", "cracks_urm.png", "cracks_l2-sb.png", "bars_l2-sb.png",
+need = ["compare_levels.png", "overview.png", "cracks_urm.png", "cracks_l2-sb.png", "bars_l2-sb.png",
         "damage_urm_peak.png", "damage_l2-sb_end.png"]
 check(r.returncode == 0 and all(x in plots for x in need), f"--collect: plots {[x for x in need if x not in plots]} missing"
       if not all(x in plots for x in need) else "--collect: the plots are written")
