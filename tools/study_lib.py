@@ -928,7 +928,7 @@ def archive(out, dest, names):
     plots = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []
     done = [n for n in names if os.path.exists(os.path.join(out, n, "summary.json"))]
     files = [f for f in ("summary.csv", "summary.md") if os.path.exists(os.path.join(out, f))]
-    files += [os.path.join("plots", p) for p in plots if p.startswith("compare_")]
+    files += [os.path.join("plots", p) for p in plots if p.startswith("compare_") or p == "overview.png"]
     for n in done:
         files += [os.path.join(n, f) for f in ARCHIVE_RUN_FILES if os.path.exists(os.path.join(out, n, f))]
         files += [os.path.relpath(p, out) for p in (case_path(out, n), record_path(out, n), log_path(out, n))

@@ -337,7 +337,8 @@ check(r.returncode == 0 and "archived 2 runs" in r.stdout, f"--archive: exit 0, 
 need = [f"{n}/{f}" for n in S for f in ("summary.json", "curve.csv", "bars.csv", "case.resolved.toml")
         if os.path.exists(os.path.join(A, n, f))] + \
        [f"cases/{n}.toml" for n in S] + [f"logs/{n}.runs.json" for n in S] + \
-       ["summary.csv", "summary.md", "plots/compare_levels.png", "plots/damage_urm_peak.png", "plots/bars_l2-sb.png"]
+       ["summary.csv", "summary.md", "plots/compare_levels.png", "plots/overview.png", "plots/damage_urm_peak.png",
+        "plots/bars_l2-sb.png"]
 check(all(x in kept for x in need), f"--archive: kept {[x for x in need if x not in kept]} missing" if
       not all(x in kept for x in need) else "--archive: tables, plots and each run's light files kept")
 check(not any("/vtk/" in x or "checkpoints" in x or x.endswith(".tmp") for x in kept),
