@@ -564,6 +564,12 @@ def with_increase(rows):
     return rows
 
 
+def ductility_is_lower_bound(r):
+    """The post-peak curve never fell to 80 % of the peak: δ80 and δ80/δpeak are lower bounds
+    (the last row's δ)."""
+    return not r.get("disp_80_reached")
+
+
 def cell(r, key, md):
     """Text of one table cell; '–' ('-' in the CSV) only where the quantity does not exist
     for the run (no bars), 'n/a …' where it could not be computed."""
@@ -576,7 +582,7 @@ def cell(r, key, md):
     if md and key in ("peak_stress_MPa", "disp_at_peak_mm") and v is not None and r.get("peak_is_lower_bound"):
         return f"≥ {v:.4f}" if key == "peak_stress_MPa" else f"≥ {v:.3f}"
     if key == "ductility_is_lower_bound":
-        return ("yes" if md else "true") if not r.get("disp_80_reached") else ("no" if md else "false")
+        return ("yes" if md else "true") if ductility_is_lower_bound(r) else ("no" if md else "false")
     if key == "E_initial_GPa" and (not v or (r.get("fit_points") is not None and r["fit_points"] < 2)):
         return f"n/a ({r.get('fit_points', 0)} fit points)"
     if key == "bar_max_abs_stress_MPa":
@@ -587,8 +593,7 @@ def cell(r, key, md):
         return "; ".join(f"{h:.2f} m: {m:+.1f}" for h, m in (r["bar_max"][k] for k in r["bar_max"]))
     if key == "increase_over_urm_pct":
         return "n/a (no urm)" if v is None else (f"{v:+.1f}" if md else repr(v))
-    if md and key in ("disp_80_mm", "ductility") and v is not None and not r.get("disp_80_reached"):
-        # the post-peak curve never fell to 80 %: the values are lower bounds
+    if md and key in ("disp_80_mm", "ductility") and v is not None and ductility_is_lower_bound(r):
         return f"≥ {v:.2f}"
     if v is None:
         return "n/a"
@@ -712,11 +717,15 @@ def _style(name):
     return dict(color=col, ls=ls, lw=lw)
 
 
+# the study's own pictures (the per-run ones are cracks_/bars_/damage_NAME…)
+STUDY_PLOT_PREFIXES = ("compare_", "overview")
+
+
 def overview_figure(plt, rows):
     """Every run against urm in one picture: the peak increase (%) and the ductility
     δ80/δpeak, one bar per run in the order of the table, coloured as in the curve plots.
-    Lower bounds (the run ended at its peak, or before the curve fell to 80 %) are hatched
-    and marked ≥."""
+    Lower bounds, as the table marks them (the gain: the run ended at its peak; the ductility:
+    the curve never fell to 80 %), are hatched and marked ≥."""
     urm = next(r for r in rows if r["name"] == "urm")
     runs = [r for r in rows if r["name"] != "urm"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.5, 0.32 * len(runs) + 1.8), sharey=True)
@@ -730,7 +739,7 @@ def overview_figure(plt, rows):
             a1.text(gain, y, f" {'≥ ' if lb else ''}{gain:+.1f}", va="center",
                     ha="left" if gain >= 0 else "right", fontsize=7)
         if duct is not None:
-            lb = not r.get("disp_80_reached", True) or r.get("peak_is_lower_bound")
+            lb = ductility_is_lower_bound(r)
             a2.barh(y, duct, color=col, alpha=0.8, hatch="//" if lb else None, edgecolor="k", lw=0.4)
             a2.text(duct, y, f" {'≥ ' if lb else ''}{duct:.2f}", va="center", fontsize=7)
     a1.axvline(0.0, color="k", lw=0.8)
@@ -794,7 +803,7 @@ def plot_all(out, rows, dpi=110):
         save(fig, f"compare_{key}.png")
 
     if "urm" in by and len(by) > 1:
-        save(overview_figure(plt, [r for r in rows if r is not None and r["name"] in by]), "overview.png")
+        save(overview_figure(plt, list(by.values())), "overview.png")
 
     for n, r in by.items():
         c = r["curve"]
@@ -928,7 +937,7 @@ def archive(out, dest, names):
     plots = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []
     done = [n for n in names if os.path.exists(os.path.join(out, n, "summary.json"))]
     files = [f for f in ("summary.csv", "summary.md") if os.path.exists(os.path.join(out, f))]
-    files += [os.path.join("plots", p) for p in plots if p.startswith("compare_") or p == "overview.png"]
+    files += [os.path.join("plots", p) for p in plots if p.startswith(STUDY_PLOT_PREFIXES)]
     for n in done:
         files += [os.path.join(n, f) for f in ARCHIVE_RUN_FILES if os.path.exists(os.path.join(out, n, f))]
         files += [os.path.relpath(p, out) for p in (case_path(out, n), record_path(out, n), log_path(out, n))
