@@ -51,7 +51,15 @@ list(FILTER PM2D_SOURCES EXCLUDE REGEX ".*_cgal\\.cpp$")
 add_library(pm2d_cgal OBJECT ${PM2D_CGAL_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/generate/cgal_unit.cxx)
 target_include_directories(pm2d_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pm2d_cgal PRIVATE CGAL::CGAL fmt::fmt)
-add_library(pm2d_core STATIC ${PM2D_SOURCES} $<TARGET_OBJECTS:pm2d_cgal>)
+# The build's source revision (core/build_info.hpp), regenerated at every build.
+set(PM2D_BUILD_INFO ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)
+add_custom_target(pm2d_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/src/core/build_info.cpp.in
+          -DOUT=${PM2D_BUILD_INFO} -P ${CMAKE_CURRENT_SOURCE_DIR}/src/core/build_info.cmake
+  BYPRODUCTS ${PM2D_BUILD_INFO}
+  COMMENT "pm2d: source revision")
+add_library(pm2d_core STATIC ${PM2D_SOURCES} ${PM2D_BUILD_INFO} $<TARGET_OBJECTS:pm2d_cgal>)
+add_dependencies(pm2d_core pm2d_build_info)
 target_include_directories(pm2d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pm2d_core PUBLIC pm2d_kernels OpenMP::OpenMP_CXX fmt::fmt toml11::toml11
                       Eigen3::Eigen ZLIB::ZLIB)

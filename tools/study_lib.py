@@ -59,6 +59,7 @@ COLUMNS = [
     ("final_disp_mm", "δ at end (mm)"),
     ("steps", "steps"),
     ("wall_seconds", "wall time (s)"),
+    ("commit", "build commit"),
 ]
 
 
@@ -506,7 +507,7 @@ def analyse(run_dir, name):
     r = dict(name=name, status=s.get("status", "?"), steps=s.get("steps"), wall_seconds=s.get("wall_seconds"),
              peak_stress_MPa=s.get("peak_stress_MPa"), disp_at_peak_mm=s.get("disp_at_peak_mm"),
              E_initial_GPa=s.get("E_initial_GPa"), final_disp_mm=s.get("final_disp_mm"),
-             threads=s.get("threads"), version=s.get("version"), bar_links=s.get("bar_links"),
+             threads=s.get("threads"), version=s.get("version"), commit=s.get("commit"), bar_links=s.get("bar_links"),
              fit_points=s.get("fit_points"))
     r["has_bars"] = bool(levels)
     r["sigma_y_MPa"] = float(bars_cfg["sigma_y"]) / 1e6 if "sigma_y" in bars_cfg else None
@@ -591,6 +592,8 @@ def cell(r, key, md):
         if not r.get("bar_max"):
             return "n/a (no bars.csv)"
         return "; ".join(f"{h:.2f} m: {m:+.1f}" for h, m in (r["bar_max"][k] for k in r["bar_max"]))
+    if key == "commit" and not v:
+        return "not recorded"
     if key == "increase_over_urm_pct":
         return "n/a (no urm)" if v is None else (f"{v:+.1f}" if md else repr(v))
     if md and key in ("disp_80_mm", "ductility") and v is not None and ductility_is_lower_bound(r):
@@ -863,12 +866,20 @@ def plot_all(out, rows, dpi=110):
 
 # ----------------------------------------------------------------------------- report
 
-def git_commit():
-    try:
-        r = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
-        return r.stdout.strip() or "unknown"
-    except OSError:
-        return "unknown"
+def builds_line(rows):
+    """Which builds made the runs: pm2d's version and source revision from each summary.json
+    (a resumed run names the build that finished it; summaries from before pm2d recorded its
+    revision have none)."""
+    by = {}
+    for r in rows:
+        by.setdefault(r.get("commit"), []).append(r["name"])
+    def label(c):
+        return f"built from commit {c}" if c else "build commit not recorded"
+    if len(by) == 1:
+        builds = label(next(iter(by)))
+    else:
+        builds = "; ".join(f"{label(c)} ({', '.join(ns)})" for c, ns in sorted(by.items(), key=lambda x: x[0] or ""))
+    return f"pm2d {next((r['version'] for r in rows if r.get('version')), '?')}, {builds}"
 
 
 def report(out, rows, quick, link_base=None):
@@ -876,7 +887,7 @@ def report(out, rows, quick, link_base=None):
     rows = [r for r in rows if r is not None]
     rel = os.path.relpath(out, link_base or ROOT)
     lines = [f"Study folder `{rel}`{' (quick variant, cases/walls/quick.toml)' if quick else ''}; "
-             f"pm2d {next((r['version'] for r in rows if r.get('version')), '?')}, commit {git_commit()}; "
+             f"{builds_line(rows)}; "
              f"{len(rows)} runs, {sum(1 for r in rows if r['status'] == 'completed')} completed.", ""]
     lines.append(markdown_table(rows, REPORT_KEYS))
     lines.append(f"All columns: `{rel}/summary.md`, `{rel}/summary.csv`.")

@@ -4,18 +4,22 @@
 //   pm2d generate CASE.toml --out DIR [--set key=value]...
 //   pm2d resume DIR [--threads N] [--quiet]
 //   pm2d inspect-checkpoint FILE
+//   pm2d --version
 // Exit codes: 0 completed, 1 failed (bad input, instability), 2 usage, 3 interrupted.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
 
+#include "core/build_info.hpp"
 #include "driver/run.hpp"
 #include "io/case_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace pm2d;
   CLI::App app{"pm2d — 2D particle model of rubble-stone masonry walls (version " PM2D_VERSION ")"};
+  const std::string version = fmt::format("pm2d {} (commit {})", PM2D_VERSION, build_commit());
+  app.set_version_flag("--version", version, "print the version and source revision, then exit");
   app.require_subcommand(1);
   std::string case_path, out_dir;
   std::vector<std::string> sets;
@@ -59,6 +63,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 
+#include "core/build_info.hpp"
 #include "io/case_file.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
@@ -204,6 +205,7 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
   j.set("state_hash", state_hash(w));
   j.set("threads", threads);
   j.set("version", PM2D_VERSION);
+  j.set("commit", build_commit());
   if (!rec.points().empty()) {
     const Monitor& m = rec.points().back().m;
     auto& e = j.object("energy");
@@ -231,6 +233,7 @@ void RunOutputs::generation_summary(World& w) {
   j.set("overflow", w.stats.overflow);
   j.set("state_hash", state_hash(w));
   j.set("version", PM2D_VERSION);
+  j.set("commit", build_commit());
   write_file_atomic((fs::path(dir_) / "summary.json").string(), j.dump());
 }
 

@@ -126,7 +126,7 @@ expected_cols = ["name", "status", "layout", "bond", "plates", "d_mm", "peak_str
                  "increase_over_urm_pct",
                  "disp_at_peak_mm", "E_initial_GPa", "max_ke_ratio_pre_peak", "disp_80_mm", "ductility", "ductility_is_lower_bound",
                  "bar_max_abs_stress_MPa", "cracks_at_peak", "cracked_in_compression_at_peak", "cracks_at_end",
-                 "cracked_in_compression_at_end", "final_disp_mm", "steps", "wall_seconds"]
+                 "cracked_in_compression_at_end", "final_disp_mm", "steps", "wall_seconds", "commit"]
 header = list(table[0].keys()) if table else []
 check(all(c in header for c in expected_cols), f"summary.csv has the CASES.md §2 columns "
       f"(missing: {[c for c in expected_cols if c not in header]})")
@@ -328,6 +328,13 @@ check(all(os.path.getsize(os.path.join(A, "plots", x)) > 5000 for x in plots if 
 r = study("--report", "--quick", "--out", A)
 check(r.returncode == 0 and "| urm |" in r.stdout and "| l2-sb |" in r.stdout and "Threads per run" in r.stdout,
       "--report: the table and the machine line")
+ver = subprocess.run([pm2d, "--version"], capture_output=True, text=True)
+m = re.fullmatch(r"pm2d (\S+) \(commit (\S+)\)\n", ver.stdout)
+check(ver.returncode == 0 and m is not None, f"pm2d --version: version and commit (got {ver.stdout!r})")
+if m:
+    check(all(jload(os.path.join(A, n, "summary.json")).get("commit") == m.group(2) for n in S)
+          and f"pm2d {m.group(1)}, built from commit {m.group(2)};" in r.stdout,
+          "summary.json records the build's commit, --report names it")
 
 # 7. --archive, then the archive copied into a fresh study folder
 D, E = os.path.join(work, "D"), os.path.join(work, "E")
