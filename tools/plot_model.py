@@ -181,17 +181,39 @@ def plot_material(P, title, path, dpi):
     plt.close(fig)
 
 
-def plot_damage(P, C, title, path, dpi):
+def expelled(P, margin_frac=0.1):
+    """Particles expelled from the specimen: centres more than margin_frac × the specimen's
+    smaller side outside the bounding box of the initial positions (positions − displacement).
+    Late in the post-peak a fragment can leave the wall and drift: the bonded set is fixed
+    (MODEL.md §2.1) and local damping does not slow a particle with no force on it. Returns
+    (mask, (lo, hi)) with the box the mask refers to; no displacement field: nothing expelled."""
     xy = P["points"][:, :2]
-    r = P["point"]["radius"]
+    u = P["point"].get("displacement")
+    if u is None or len(xy) == 0:
+        return np.zeros(len(xy), dtype=bool), None
+    r = P["point"]["radius"][:, None]
+    x0 = xy - u[:, :2]
+    lo, hi = (x0 - r).min(axis=0), (x0 + r).max(axis=0)
+    m = margin_frac * float(np.min(hi - lo))
+    lo, hi = lo - m, hi + m
+    return ((xy < lo) | (xy > hi)).any(axis=1), (lo, hi)
+
+
+def plot_damage(P, C, title, path, dpi):
+    gone, box = expelled(P)
+    xy = P["points"][:, :2][~gone]
+    r = P["point"]["radius"][~gone]
     conn = C["cells"]["connectivity"].reshape(-1, 2).astype(np.int64)
     pts = C["points"][:, :2]
     dmg = np.clip(C["cell"]["damage"], 0.0, 1.0) if "damage" in C["cell"] else np.zeros(len(conn))
     seg = np.stack([pts[conn[:, 0]], pts[conn[:, 1]]], axis=1)
     # A contact whose particles have separated far (a fragment expelled past a platen late in
-    # the post-peak: the bonded set is fixed, MODEL.md §2.1) would be drawn as a long line
-    # across the picture; such contacts (longer than 4 largest diameters) are counted instead.
-    far = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) > 8.0 * float(np.max(r))
+    # the post-peak) would be drawn as a long line across the picture, and one of two expelled
+    # particles would stretch the picture: such contacts (longer than 4 largest diameters, or
+    # with an end outside the box of expelled()) are counted instead.
+    far = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) > 8.0 * float(np.max(P["point"]["radius"]))
+    if box is not None:
+        far |= ((seg < box[0]) | (seg > box[1])).any(axis=(1, 2))
     n_all, n_damaged, n_cracked = len(dmg), int((dmg > 0).sum()), int((dmg >= 1).sum())
     seg, dmg = seg[~far], dmg[~far]
     fig, ax = new_axes(xy, r)
@@ -204,8 +226,13 @@ def plot_damage(P, C, title, path, dpi):
     ax.add_collection(lc)
     cb = fig.colorbar(lc, ax=ax, fraction=0.05, pad=0.02)
     cb.set_label("damage D")
+    left_out = []
+    if far.any():
+        left_out.append(f"{int(far.sum())} contacts between particles far apart or expelled")
+    if gone.any():
+        left_out.append(f"{int(gone.sum())} expelled particles")
     ax.set_title(f"{title}\ncontacts {n_all}, damaged {n_damaged}, cracked (D = 1) {n_cracked}"
-                 + (f"; {int(far.sum())} of particles far apart not drawn" if far.any() else ""), fontsize=9)
+                 + (f"\nnot drawn: {', '.join(left_out)}" if left_out else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)

@@ -325,6 +325,22 @@ need = ["compare_levels.png", "overview.png", "cracks_urm.png", "cracks_l2-sb.pn
 check(r.returncode == 0 and all(x in plots for x in need), f"--collect: plots {[x for x in need if x not in plots]} missing"
       if not all(x in plots for x in need) else "--collect: the plots are written")
 check(all(os.path.getsize(os.path.join(A, "plots", x)) > 5000 for x in plots if x.endswith(".png")), "plots not empty")
+# damage maps leave out a particle expelled from the specimen (and its contacts): the last
+# urm frame as written, then with one particle moved 20 cm above the wall
+import numpy as np  # noqa: E402
+import plot_model  # noqa: E402
+vdir = os.path.join(A, "urm", "vtk")
+frames = sorted(f for f in os.listdir(vdir) if f.startswith("particles_") and f.endswith(".vtu"))
+P = plot_model.read_vtu(os.path.join(vdir, frames[-1]))
+gone, _ = plot_model.expelled(P)
+k = int(np.argmax(P["points"][:, 1]))
+P["points"] = P["points"].copy()
+P["points"][k, 1] += 0.2
+P["point"]["displacement"] = P["point"]["displacement"].copy()
+P["point"]["displacement"][k, 1] += 0.2
+gone2, _ = plot_model.expelled(P)
+check(not gone.any() and gone2.sum() == 1 and gone2[k],
+      f"expelled(): none in the urm frame ({int(gone.sum())}), the moved particle only ({int(gone2.sum())})")
 r = study("--report", "--quick", "--out", A)
 check(r.returncode == 0 and "| urm |" in r.stdout and "| l2-sb |" in r.stdout and "Threads per run" in r.stdout,
       "--report: the table and the machine line")
