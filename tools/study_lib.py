@@ -586,6 +586,8 @@ def cell(r, key, md):
         return ("yes" if md else "true") if ductility_is_lower_bound(r) else ("no" if md else "false")
     if key == "E_initial_GPa" and (not v or (r.get("fit_points") is not None and r["fit_points"] < 2)):
         return f"n/a ({r.get('fit_points', 0)} fit points)"
+    if md and key == "E_initial_GPa" and (r.get("max_ke_ratio_pre_peak") or 0) > KE_DYNAMIC:
+        return f"{v:.4f} (dynamic)"
     if key == "bar_max_abs_stress_MPa":
         if not r.get("has_bars"):
             return none
@@ -607,6 +609,10 @@ def cell(r, key, md):
                 "ductility": ".2f", "final_disp_mm": ".3f", "wall_seconds": ".1f", "d_mm": "g"}
         return format(v, fmts.get(key, ".4g"))
     return str(v)
+
+
+# kinetic/strain energy ratio above which the branch before the peak (and so E) is dynamic
+KE_DYNAMIC = 0.05
 
 
 # summary.csv only: the bar stresses of the table's bar column as numbers, one column per level
@@ -662,7 +668,8 @@ def markdown_table(rows, keys=None):
              "(mm); ≥ at the peak: the curve was still within 2 % of its peak when the run ended (the peak "
              "and δ at peak are lower bounds); E: initial modulus (summary.json E_initial_GPa); max kinetic/strain "
              "before peak: the largest kinetic/strain energy ratio of curve.csv from 10 % of the peak (where "
-             "the E fit starts) up to the peak, quasi-static ≲ 0.01, above ≈ 0.05 the early curve and E are dynamic; ductility: δ where the post-peak curve "
+             f"the E fit starts) up to the peak, quasi-static ≲ 0.01, above {KE_DYNAMIC:g} the early curve and E are dynamic "
+             "(E marked so); ductility: δ where the post-peak curve "
              "falls to 80 % of the peak over δ at the peak (≥: the run ended before the curve fell to 80 %, "
              "a lower bound from the last row); bar stresses: largest absolute axial stress at mid-span of each bar level (height "
              "from the base); cracks: tensile + shear cracked contacts; wall time: pm2d's wall_seconds "

@@ -290,6 +290,11 @@ check(r.returncode == 0 and "the case changed" in r.stdout and sc.get("steps") =
 # a changed value in urm.toml changes it
 sys.path.insert(0, os.path.join(root, "tools"))
 import study_lib  # noqa: E402
+e_dyn = study_lib.cell(dict(E_initial_GPa=0.3186, fit_points=60, max_ke_ratio_pre_peak=2 * study_lib.KE_DYNAMIC),
+                       "E_initial_GPa", md=True)
+e_qs = study_lib.cell(dict(E_initial_GPa=0.3416, fit_points=60, max_ke_ratio_pre_peak=0.5 * study_lib.KE_DYNAMIC),
+                      "E_initial_GPa", md=True)
+check(e_dyn == "0.3186 (dynamic)" and e_qs == "0.3416", f"E marked dynamic above KE_DYNAMIC only ({e_dyn!r}, {e_qs!r})")
 walls = os.path.join(work, "walls")
 shutil.copytree(study_lib.WALLS, walls)
 study_lib.WALLS, study_lib.QUICK = walls, os.path.join(walls, "quick.toml")
