@@ -571,6 +571,10 @@ def ductility_is_lower_bound(r):
     return not r.get("disp_80_reached")
 
 
+# kinetic/strain energy ratio above which the branch before the peak (and so E) is dynamic
+KE_DYNAMIC = 0.05
+
+
 def cell(r, key, md):
     """Text of one table cell; '–' ('-' in the CSV) only where the quantity does not exist
     for the run (no bars), 'n/a …' where it could not be computed."""
@@ -609,10 +613,6 @@ def cell(r, key, md):
                 "ductility": ".2f", "final_disp_mm": ".3f", "wall_seconds": ".1f", "d_mm": "g"}
         return format(v, fmts.get(key, ".4g"))
     return str(v)
-
-
-# kinetic/strain energy ratio above which the branch before the peak (and so E) is dynamic
-KE_DYNAMIC = 0.05
 
 
 # summary.csv only: the bar stresses of the table's bar column as numbers, one column per level

@@ -181,6 +181,12 @@ void model_keys(JsonObject& j, World& w) {
     c.set(contact_type_name(t), w.stats.contacts_by_type[k]);
   }
 }
+
+/// Which build wrote the summary: the version and the source commit (core/build_info.hpp).
+void build_keys(JsonObject& j) {
+  j.set("version", PM2D_VERSION);
+  j.set("commit", build_commit());
+}
 }  // namespace
 
 void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, const std::string& status,
@@ -204,8 +210,7 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
   j.set("contact_updates_per_s", step_seconds > 0 ? updates / step_seconds : 0.0);
   j.set("state_hash", state_hash(w));
   j.set("threads", threads);
-  j.set("version", PM2D_VERSION);
-  j.set("commit", build_commit());
+  build_keys(j);
   if (!rec.points().empty()) {
     const Monitor& m = rec.points().back().m;
     auto& e = j.object("energy");
@@ -232,8 +237,7 @@ void RunOutputs::generation_summary(World& w) {
   j.set("colours", w.stats.colours);
   j.set("overflow", w.stats.overflow);
   j.set("state_hash", state_hash(w));
-  j.set("version", PM2D_VERSION);
-  j.set("commit", build_commit());
+  build_keys(j);
   write_file_atomic((fs::path(dir_) / "summary.json").string(), j.dump());
 }
 
