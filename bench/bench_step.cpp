@@ -2,6 +2,9 @@
 //
 //   BM_Step/<threads>             the full step (contacts + platens + integration), sorted
 //   BM_StepUnsorted/<threads>     the same with particles in random memory order
+//   BM_StepNewContacts/<threads>  the full step with materials.new_contacts = true (the list's
+//                                 displacement check every step, its loops, its rebuilds): the
+//                                 option's cost on an intact assembly, against BM_Step
 //   BM_Kernel/<variant>           the pair loop only, 1 thread, one law variant for all contacts
 //   BM_Atomics/<threads>          alternative: uncoloured loop with `omp atomic` accumulation
 //   BM_ThreadBuffers/<threads>    alternative: uncoloured loop into per-thread force buffers,
@@ -84,6 +87,20 @@ void BM_Step(benchmark::State& st) {
   run_steps(st, w);
 }
 BENCHMARK(BM_Step)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_StepNewContacts(benchmark::State& st) {
+  static std::unique_ptr<World> base;
+  if (!base) {
+    Case cs = load_case(bench_case());
+    cs.materials.new_contacts = true;
+    base = std::make_unique<World>(assemble(cs));
+  }
+  World w = *base;
+  run_steps(st, w);
+  st.counters["new_candidates"] = static_cast<double>(w.newc->pairs.size() + w.newc->walls.size());
+  st.counters["rebuilds"] = static_cast<double>(w.newc->rebuilds());
+}
+BENCHMARK(BM_StepNewContacts)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StepUnsorted(benchmark::State& st) {
   World w = unsorted(base_world());

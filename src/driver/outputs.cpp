@@ -203,6 +203,9 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
   j.set("fit_points", el.points);
   model_keys(j, w);
   j.set("bar_links", w.frame ? w.frame->links() : 0);
+  if (w.newc)  // materials.new_contacts: how many are in contact at the end, list rebuilds
+    j.object("new_contacts").set("pairs_in_contact", w.newc->active_pairs())
+        .set("platen_in_contact", w.newc->active_walls()).set("rebuilds", w.newc->rebuilds());
   j.set("steps", w.step);
   j.set("wall_seconds", wall_seconds);
   j.set("step_seconds", step_seconds);

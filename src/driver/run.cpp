@@ -421,13 +421,18 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   // World back after construction: the resumed state is exactly the checkpointed one.
   World stored = w;
   Solver s(w);
-  // The Solver keeps a pointer to the frame module: that object stays, with the stored
-  // content moved into it.
+  // The Solver keeps pointers to the optional modules: those objects stay, with the stored
+  // content moved into them.
   CopyablePtr<FrameModule> live = std::move(w.frame);
+  CopyablePtr<NewContacts> live_newc = std::move(w.newc);
   w = std::move(stored);
   if (live) {
     *live = std::move(*w.frame);
     w.frame = std::move(live);
+  }
+  if (live_newc) {
+    *live_newc = std::move(*w.newc);
+    w.newc = std::move(live_newc);
   }
   s.rate = st.solver.rate;
   s.peak_stress = st.solver.peak_stress;

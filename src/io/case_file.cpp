@@ -146,7 +146,7 @@ const std::vector<Desc>& keys() {
       PM2D_ENUM(materials.platen_law, "platen contacts", "cohesive", "frictional"),
       PM2D_KEY(materials.density_stone, kPositive, "kg/m³ (real-mass mode)"),
       PM2D_KEY(materials.density_mortar, kPositive, "kg/m³ (real-mass mode)"),
-      PM2D_KEY(materials.new_contacts, kAny, "unbonded contacts from disc overlap (MODEL.md §2.1; not implemented: true is refused)"),
+      PM2D_KEY(materials.new_contacts, kAny, "unbonded frictional contacts from disc overlap, pairs and platens (MODEL.md §2.1)"),
       PM2D_MATERIAL(ss, "s-s contacts"),
       PM2D_MATERIAL(mm, "m-m and m-s contacts"),
       PM2D_MATERIAL(platen, "platen contacts (bedding mortar)"),
@@ -582,16 +582,6 @@ class Loader {
 
   /// Cross-key checks; run once everything is applied.
   void validate() const {
-    // MODEL.md §2.1's optional new contacts (disc overlap on a cell grid) are not built yet:
-    // refuse the key rather than run without them.
-    if (c_.materials.new_contacts) {
-      const std::string detail =
-          "new unbonded contacts from disc overlap (MODEL.md §2.1) are not implemented in this version; "
-          "the bonded contact set is fixed (the default, false)";
-      const Where* w = origin("materials.new_contacts");
-      if (!w) throw InputError(fmt::format("key 'materials.new_contacts': {}", detail));
-      fail(*w, "materials.new_contacts", detail);
-    }
     for (const auto& [a, b] : kOrdered) {
       const Desc* da = find_key(a);
       const Desc* db = find_key(b);

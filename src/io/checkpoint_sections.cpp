@@ -357,6 +357,66 @@ void read_plates(World& w, RunState&, ByteReader& in) {
   m.plates = std::move(P);
 }
 
+// --- new contacts (materials.new_contacts): the candidate lists and their state ----------
+//
+// The lists, the set-up overlap allowances and the reference state of the last rebuild are
+// stored; exclusions, gather lists and stiffnesses are derived again from them and the World
+// (NewContacts::restore_derived), so the resumed run rebuilds at the same step as the
+// uninterrupted one and is bitwise the same.
+
+bool has_newc(const World& w) { return static_cast<bool>(w.newc) || w.cs.materials.new_contacts; }
+
+void write_newc(World& w, const RunState&, ByteWriter& out) {
+  if (!w.newc) throw std::logic_error("checkpoint: the new-contact section without the module");
+  NewContacts& m = *w.newc;
+  write_columns(m.pairs, out);
+  write_columns(m.walls, out);
+  write_columns(m.allow, out);
+  out.vec(m.x_ref);
+  out.vec(m.y_ref);
+  out.vec(m.wall_X_ref);
+  out.vec(m.wall_phi_ref);
+  out.put(m.skin);
+  out.put(m.closed_dissipated);
+  out.put(m.rebuilds_);
+}
+
+void read_newc(World& w, RunState&, ByteReader& in) {
+  if (!w.cs.materials.new_contacts) in.fail("new contacts in the file, but the case has materials.new_contacts = false");
+  auto m = std::make_unique<NewContacts>();
+  read_columns(m->pairs, in);
+  read_columns(m->walls, in);
+  read_columns(m->allow, in);
+  m->x_ref = in.vec<Real>();
+  m->y_ref = in.vec<Real>();
+  m->wall_X_ref = in.vec<V2>();
+  m->wall_phi_ref = in.vec<Real>();
+  m->skin = in.get<Real>();
+  m->closed_dissipated = in.get<Real>();
+  m->rebuilds_ = in.get<std::uint64_t>();
+  const std::size_t n = w.P.size();
+  if (m->x_ref.size() != n || m->y_ref.size() != n)
+    in.fail(fmt::format("{} reference positions, the scene has {} particles", m->x_ref.size(), n));
+  if (m->wall_X_ref.size() != m->wall_phi_ref.size() || m->wall_X_ref.size() > std::min<std::size_t>(2, w.walls.size()))
+    in.fail("platen references do not match the scene's platens");
+  if (!(m->skin > 0) || !std::isfinite(m->skin)) in.fail("invalid skin");
+  auto sorted = [&](const auto& S, const char* what, bool pair_b) {
+    check_indices(in, S.a, n, "particle");
+    for (std::size_t k = 0; k < S.size(); ++k) {
+      if (pair_b ? (S.b[k] <= S.a[k] || static_cast<std::size_t>(S.b[k]) >= n)
+                 : (S.b[k] < 0 || static_cast<std::size_t>(S.b[k]) >= m->wall_X_ref.size()))
+        in.fail(fmt::format("{} {} ({}, {}) out of range", what, k, S.a[k], S.b[k]));
+      if (k > 0 && std::make_pair(S.a[k - 1], S.b[k - 1]) >= std::make_pair(S.a[k], S.b[k]))
+        in.fail(fmt::format("{} are not sorted at {}", what, k));
+    }
+  };
+  sorted(m->pairs, "new pair contacts", true);
+  sorted(m->walls, "new platen contacts", false);
+  check_indices(in, m->allow.a, n, "particle");
+  m->restore_derived(w);
+  w.newc = std::move(m);
+}
+
 // --- solver loading control, monitors, output cursors -----------------------------------
 
 void write_solver(World&, const RunState& st, ByteWriter& out) {
@@ -421,6 +481,7 @@ constexpr CheckpointSectionDef kSections[] = {
     {"frame", write_frame, read_frame, has_frame, kFrameNeeded},
     {"links", write_links, read_links, has_frame, kFrameNeeded},
     {"plates", write_plates, read_plates, has_frame, kFrameNeeded},
+    {"new_contacts", write_newc, read_newc, has_newc, "the case has materials.new_contacts = true"},
     {"solver", write_solver, read_solver, nullptr},
     {"stop", write_stop, read_stop, nullptr, nullptr, true},  // optional: older files lack it
     {"monitors", write_monitors, read_monitors, nullptr},

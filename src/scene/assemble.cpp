@@ -149,9 +149,11 @@ World assemble(const Case& cs) {
   add_platens(w, lag);
   w.frame = FrameModule::build(cs, w);  // bars, links, plates (+ plate contacts in w.WC)
   colour_contacts(w);
+  w.newc = NewContacts::build(w);  // after every bonded and platen contact (its exclusions)
   w.modules = {"particles", "pair-contacts", "platens"};
   if (w.frame)
     for (const std::string& m : w.frame->modules()) w.modules.push_back(m);
+  if (w.newc) w.modules.push_back("new-contacts");
   w.stats.generation_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return w;
@@ -170,6 +172,7 @@ std::string state_hash(World& w) {
     h.value(W.X); h.value(W.phi); h.value(W.v); h.value(W.w); h.value(W.F); h.value(W.M);
   }
   if (w.frame) w.frame->hash(h);
+  if (w.newc) w.newc->hash(h);
   return h.hex();
 }
 

@@ -1,5 +1,6 @@
 // The World owns every store of a scene. A scene holds only the modules its case needs
-// (STYLE.md lesson 6): without bars there is no frame store, no links, no plates.
+// (STYLE.md lesson 6): without bars there is no frame store, no links, no plates; without
+// materials.new_contacts no new-contact lists.
 #pragma once
 #include <memory>
 #include <string>
@@ -7,6 +8,7 @@
 
 #include "boundary/walls.hpp"
 #include "contacts/contact_store.hpp"
+#include "contacts/new_contacts.hpp"
 #include "core/copyable_ptr.hpp"
 #include "frame/frame_module.hpp"
 #include "generate/laguerre.hpp"
@@ -36,6 +38,7 @@ struct World {
   std::vector<Wall> walls;  ///< [0] bottom platen, [1] top platen, then plates
   AssemblyStats stats;
   CopyablePtr<FrameModule> frame;  ///< bars, links, plates; null without bars (MODEL.md §4)
+  CopyablePtr<NewContacts> newc;   ///< contacts formed during the run; null unless materials.new_contacts
   Real dt = 1.0;
   std::uint64_t step = 0;
   std::vector<std::string> modules;  ///< modules assembled (for `pm2d info`)

@@ -9,7 +9,7 @@
 
 namespace pm2d {
 
-Solver::Solver(World& w) : w_(w), frame_(w.frame.get()), lt_(make_law_table(w.cs)) {
+Solver::Solver(World& w) : w_(w), frame_(w.frame.get()), newc_(w.newc.get()), lt_(make_law_table(w.cs)) {
   rate = w.cs.loading.rate;
   parallel_ = w.C.size() >= 4096;
   setup();
@@ -100,6 +100,7 @@ void Solver::setup() {
     W.I = integ::scaled_mass(W.k_th, w_.dt, S.safety);
     W.inv_I = (W.rot_free && W.I > 0) ? 1.0 / W.I : 0.0;
   }
+  if (newc_) newc_->set_limits(w_);  // their stiffness caps come from the masses and Δt
 }
 
 double Solver::stress() const {
@@ -131,6 +132,7 @@ void Solver::integrate_omp() {
 // the incremental contact law), loading, integration. Serial and tiny.
 void Solver::walls_single() {
   wall_reactions(w_);
+  if (newc_) newc_->wall_reactions(w_);
   if (w_.walls.size() <= kTopPlaten) return;
   Wall& top = w_.walls[kTopPlaten];
   const V2 F = top.F;
@@ -188,10 +190,12 @@ void Solver::step() {
   const bool adapt = w_.cs.loading.mode == LoadingMode::Adaptive && (w_.step + 1) % kAdaptEvery == 0;
 #pragma omp parallel if (parallel_)
   {
+    if (newc_) newc_->update_omp(w_);  // rebuild the new-contact list when the skin is used up
     zero_forces_omp(w_);
     pair_forces_omp(w_, lt_, energy);
     wall_forces_omp(w_, lt_, wk_, energy);
     if (frame_) frame_->forces_omp(w_);  // elements, links, node gather
+    if (newc_) newc_->forces_omp(w_, energy);
     if (adapt) {
       const double r = unbalanced_ratio_omp();
 #pragma omp single
@@ -212,8 +216,10 @@ void Solver::step() {
 void Solver::step_reference() {
   if (frame_) frame_->sync_plates(w_);
   wall_kinematics(w_, wk_);
+  if (newc_) newc_->update_omp(w_);
   reference_forces(w_, lt_, wk_, energy);
   if (frame_) frame_->forces_omp(w_);
+  if (newc_) newc_->forces_omp(w_, energy);
   // reference_forces already summed the reactions; walls_single sums them again (same order).
   walls_single();
   if (frame_) frame_->plate_reactions(w_);
@@ -264,6 +270,10 @@ Monitor Solver::measure() const {
     m.strain += frame_->strain_energy();
     m.damping += frame_->damping_work();
     m.dissipated += frame_->dissipated();
+  }
+  if (newc_) {
+    m.strain += newc_->strain_energy();
+    m.dissipated += newc_->dissipated();
   }
   auto tally = [&](const auto& C, auto dist, auto type, bool pair) {
     for (std::size_t i = 0; i < C.size(); ++i) {
@@ -328,6 +338,11 @@ void Solver::guard() const {
     if (!std::isfinite(w_.C.Fn[i]) || !std::isfinite(w_.C.Fs[i]))
       throw InstabilityError(fmt::format("non-finite force at step {} in contact {} (particles {}–{})",
                                          w_.step, i, w_.C.a[i], w_.C.b[i]));
+  if (newc_) {
+    const std::string bad = newc_->non_finite();
+    if (!bad.empty())
+      throw InstabilityError(fmt::format("non-finite force at step {} in {}", w_.step, bad));
+  }
   if (frame_) {
     const std::string bad = frame_->non_finite();
     if (!bad.empty())

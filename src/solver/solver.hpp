@@ -96,6 +96,7 @@ class Solver {
   std::vector<double> sum_scratch_;
   World& w_;
   FrameModule* frame_ = nullptr;  ///< w_.frame, or null: the step's only branch on it
+  NewContacts* newc_ = nullptr;   ///< w_.newc, or null (materials.new_contacts off)
   LawTable lt_;
   /// Small scenes run on one thread: a barrier per batch costs more than the work. The
   /// result is the same bitwise either way (fixed accumulation order).

@@ -223,14 +223,17 @@ TEST(CheckpointLayout, Guards) {
   // Not field-table stores, so their members are listed by hand in checkpoint_sections.cpp
   // and run.cpp: a changed size means a member to add there (then update the number here).
   EXPECT_EQ(sizeof(Wall), 176u) << "Wall changed: add the new member to write_walls/read_walls";
-  EXPECT_EQ(sizeof(World) - sizeof(Case), 1584u)
+  EXPECT_EQ(sizeof(World) - sizeof(Case), 1592u)
       << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
-  EXPECT_EQ(sizeof(Solver), 672u)
+  EXPECT_EQ(sizeof(Solver), 680u)
       << "Solver changed: if the new member is run state, add it to SolverState (io/checkpoint.hpp)";
   // Its stores have field tables; level_heights, the bars and sections and the derived
   // members (restore_derived) are handled by hand in write_frame/read_frame.
   EXPECT_EQ(sizeof(FrameModule), 1280u)
       << "FrameModule changed: store the new member in write_frame/read_frame or rebuild it in restore_derived";
+  // Its stores have field tables; the references, skin and tallies are listed in write_newc.
+  EXPECT_EQ(sizeof(NewContacts), 872u)
+      << "NewContacts changed: store the new member in write_newc/read_newc or derive it in restore_derived";
 }
 
 TEST(CheckpointFormat, ReinforcedRoundTripRestoresTheExactState) {
@@ -734,4 +737,35 @@ TEST_F(Checkpoint, UnstableRunWritesADiagnosisCheckpointAndKeepsTheLastGoodOne) 
   EXPECT_EQ(run_pm2d(case_args(d, {"--set", "output.vtk=false", "--overwrite"}), kRoot / "unstable-over.log"), 0)
       << slurp(kRoot / "unstable-over.log");
   EXPECT_FALSE(fs::exists(diag[0]));
+}
+
+TEST_F(Checkpoint, NewContactsSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupted) {
+  // materials.new_contacts: the candidate lists, their shear history and the reference state
+  // of the last rebuild travel in the checkpoint, so the resumed run rebuilds at the same
+  // steps and ends bitwise where the uninterrupted one does.
+  // Crushed to 24 % strain (4.8 mm of 20 mm): new contacts carry force from ≈ step 900 on.
+  const std::vector<std::string> nc = {"--set", "materials.new_contacts=true", "--set", "loading.rate=4e-6",
+                                       "--set", "loading.max_disp=0.008", "--set", "loading.stop_fraction=0"};
+  std::vector<std::string> nc_stop = nc;
+  nc_stop.insert(nc_stop.end(), {"--stop-after-step", "900"});
+  const fs::path r = kRoot / "newc-ref", stopped = kRoot / "newc-stopped";
+  ASSERT_EQ(run_pm2d(case_args(r, nc), kRoot / "newc-ref.log"), 0) << slurp(kRoot / "newc-ref.log");
+  EXPECT_NE(summary_key(r, "pairs_in_contact"), "0") << "new contacts carry force at the end";
+  ASSERT_EQ(run_pm2d(case_args(stopped, nc_stop), kRoot / "newc-stopped.log"), 3) << slurp(kRoot / "newc-stopped.log");
+  {
+    World w;
+    RunState st;
+    load_checkpoint(ckpt(stopped, 900).string(), w, st);
+    ASSERT_TRUE(w.newc) << "the checkpoint carries the new-contact lists";
+    EXPECT_GT(w.newc->active_pairs() + w.newc->active_walls(), 0u) << "and some are in contact at the split";
+    EXPECT_GT(w.newc->rebuilds(), 0u);
+  }
+  const Outcome want = outcome(r);
+  for (const char* threads : {"1", "2"}) {
+    const fs::path d = kRoot / (std::string("newc-split-t") + threads);
+    fs::copy(stopped, d, fs::copy_options::recursive);
+    ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", threads, "--quiet"}, d.string() + ".log"), 0)
+        << slurp(d.string() + ".log");
+    expect_same(want, outcome(d));
+  }
 }

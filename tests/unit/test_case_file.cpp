@@ -105,14 +105,17 @@ vtk = false
   EXPECT_FALSE(c.output.vtk);
 }
 
-TEST_F(CaseFile, NewContactsAreRefusedUntilImplemented) {
-  // MODEL.md §2.1's optional overlap contacts do not exist yet: true must not run silently
-  // without them, from a file or from --set; false (the default) is accepted.
+TEST_F(CaseFile, NewContactsOptionFromFileAndSet) {
+  // MODEL.md §2.1's optional overlap contacts: off by default, on from a file or --set, and a
+  // value that is not a boolean is refused naming the key.
+  EXPECT_FALSE(Case{}.materials.new_contacts);
   const std::string p = write("nc.toml", "[run]\nname = \"x\"\n[materials]\nnew_contacts = true\n");
-  expect_error([&] { load_case(p, {}); }, {p, "line 4", "'materials.new_contacts'", "not implemented"});
+  EXPECT_TRUE(load_case(p, {}).materials.new_contacts);
   const std::string q = write("nc2.toml", "[materials]\nnew_contacts = false\n");
   EXPECT_FALSE(load_case(q, {}).materials.new_contacts);
-  expect_error([&] { load_case(q, {"materials.new_contacts=true"}); }, {"--set", "'materials.new_contacts'", "not implemented"});
+  EXPECT_TRUE(load_case(q, {"materials.new_contacts=true"}).materials.new_contacts);
+  const std::string r = write("nc3.toml", "[materials]\nnew_contacts = 3\n");
+  expect_error([&] { load_case(r, {}); }, {r, "line 2", "'materials.new_contacts'"});
 }
 
 TEST_F(CaseFile, DottedKeyInsideTable) {
@@ -250,14 +253,12 @@ std::string other_value(const KeyInfo& k, const std::string& current) {
 TEST_F(CaseFile, ResolvedRoundTripIsExact) {
   const Case defaults;
   std::vector<std::string> sets;
-  // materials.new_contacts has one accepted value (true is refused until implemented).
   for (const KeyInfo& k : case_schema())
-    if (k.key != "materials.new_contacts")
-      sets.push_back(fmt::format("{}={}", k.key, other_value(k, format_key(defaults, k.key))));
+    sets.push_back(fmt::format("{}={}", k.key, other_value(k, format_key(defaults, k.key))));
   const std::string p = write("start.toml", "");
   const Case a = load_case(p, sets);
   // Every other key was changed, so the round trip below cannot pass by defaults alone.
-  EXPECT_EQ(diff_cases(a, defaults).size(), case_schema().size() - 1);
+  EXPECT_EQ(diff_cases(a, defaults).size(), case_schema().size());
 
   const std::string text = resolved_toml(a);
   EXPECT_NE(text.find("[meta]\nversion = "), std::string::npos);
