@@ -146,10 +146,38 @@ def record_path(out, name):
     return os.path.join(out, "logs", name + ".runs.json")
 
 
-def case_text(name, quick, max_steps):
-    """OUT/cases/<name>.toml: the matrix case as base, the quick overrides and the study's own
-    keys as dotted keys at the top level (no table is opened twice), and a digest of the input
-    values. It fully describes the run: a changed text means the run must start again."""
+SETS_COMMENT = "# study overrides (--set): "
+
+
+def parse_sets(sets):
+    """--set KEY=VALUE (VALUE in TOML: true, 0.5, "text"; a bare word is a string) → nested
+    dict, in the order given (a later key wins). Exits naming the bad option."""
+    over = {}
+    for s in sets or ():
+        key, eq, val = s.partition("=")
+        key = key.strip()
+        if not eq or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)+", key):
+            raise SystemExit(f"study: --set {s!r}: expected SECTION.KEY=VALUE, e.g. materials.new_contacts=true")
+        if key in ("run.name", "output.vtk", "output.vtk_every_steps", "run.max_steps"):
+            raise SystemExit(f"study: --set {s!r}: {key} is set by the study itself"
+                             + (" (use --max-steps)" if key == "run.max_steps" else ""))
+        try:
+            v = tomllib.loads(f"v = {val.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            v = val.strip()
+        node = over
+        parts = key.split(".")
+        for k in parts[:-1]:
+            node = node.setdefault(k, {})
+        node[parts[-1]] = v
+    return over
+
+
+def case_text(name, quick, max_steps, sets=None):
+    """OUT/cases/<name>.toml: the matrix case as base, the quick overrides, the --set
+    overrides and the study's own keys as dotted keys at the top level (no table is opened
+    twice), and a digest of the input values. It fully describes the run: a changed text means
+    the run must start again. pm2d checks the keys (an unknown one fails the run, named)."""
     over = {"run": {"name": name}}
     if quick:
         with open(QUICK, "rb") as f:
@@ -157,6 +185,8 @@ def case_text(name, quick, max_steps):
         if "base" in q:
             raise SystemExit(f"study: {QUICK} must not have a base")
         deep_merge(over, q)
+    if sets:
+        deep_merge(over, parse_sets(sets))
     base = os.path.join(WALLS, name + ".toml")
     eff = deep_merge(load_chain(base), over)
     digest = inputs_digest(eff)
@@ -178,8 +208,11 @@ def case_text(name, quick, max_steps):
     lines = [f"# written by tools/study{' --quick' if quick else ''}: the matrix case {name}"
              + (" with the overrides of cases/walls/quick.toml" if quick else ""),
              f"# inputs {digest} (sha256 of the values of the case chain"
-             + (" and quick.toml" if quick else "") + "; another digest: the run starts again)",
-             f"base = {toml_value(base)}"]
+             + (" and quick.toml" if quick else "") + (" and the --set overrides" if sets else "")
+             + "; another digest: the run starts again)"]
+    if sets:
+        lines.append(SETS_COMMENT + ", ".join(f"{k}={toml_value(v)}" for k, v in flatten(parse_sets(sets))))
+    lines.append(f"base = {toml_value(base)}")
     lines += [f"{k} = {toml_value(v)}" for k, v in flatten(over)]
     return "\n".join(lines) + "\n"
 
@@ -228,7 +261,7 @@ def cpu_model():
     return platform.processor() or "unknown"
 
 
-def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False):
+def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False, sets=None):
     """Skip a completed run, resume an interrupted one from its checkpoints, else run it from
     the start in a fresh OUT/<name>/ (pm2d's folder only; the study's case file, pm2d's log and
     the record of invocations live in OUT/cases/ and OUT/logs/). Returns the exit code of pm2d
@@ -245,12 +278,12 @@ def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False):
         except OSError:
             log(out, f"{name}: running in another process (OUT/logs/{name}.lock is held); left alone")
             return EXIT_INTERRUPTED
-        return _run_one_locked(name, out, quick, pm2d, threads, max_steps, force)
+        return _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets)
 
 
-def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force):
+def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets):
     d = os.path.join(out, name)
-    text = case_text(name, quick, max_steps)
+    text = case_text(name, quick, max_steps, sets)
     case = case_path(out, name)
     old = open(case).read() if os.path.exists(case) else None
     same = old == text
@@ -421,9 +454,9 @@ class Progress:
     """Overall progress of the selected runs from their folders (works for any executor
     whose runs write into OUT, i.e. local runs or ssh hosts sharing OUT's file system)."""
 
-    def __init__(self, out, names, quick, max_steps=None):
+    def __init__(self, out, names, quick, max_steps=None, sets=None):
         self.out, self.names, self.quick = out, names, quick
-        self.expected = {n: case_text(n, quick, max_steps) for n in names}
+        self.expected = {n: case_text(n, quick, max_steps, sets) for n in names}
         self.t0 = time.time()
         self.f0 = self.fractions()
 
@@ -495,6 +528,18 @@ def layout_of(levels):
     return LAYOUTS.get(key, "/".join(f"{x:.2f}" for x in key) + " m")
 
 
+def study_overrides(case_file):
+    """The --set overrides recorded in a study case file ("" if none or no file)."""
+    try:
+        with open(case_file) as f:
+            for line in f:
+                if line.startswith(SETS_COMMENT):
+                    return line[len(SETS_COMMENT):].strip()
+    except OSError:
+        pass
+    return ""
+
+
 def analyse(run_dir, name):
     """The quantities of CASES.md §2 for one run folder (values, not text); None if the
     run has no summary yet."""
@@ -509,6 +554,7 @@ def analyse(run_dir, name):
              E_initial_GPa=s.get("E_initial_GPa"), final_disp_mm=s.get("final_disp_mm"),
              threads=s.get("threads"), version=s.get("version"), commit=s.get("commit"), bar_links=s.get("bar_links"),
              fit_points=s.get("fit_points"))
+    r["overrides"] = study_overrides(os.path.join(os.path.dirname(run_dir), "cases", name + ".toml"))
     r["has_bars"] = bool(levels)
     r["sigma_y_MPa"] = float(bars_cfg["sigma_y"]) / 1e6 if "sigma_y" in bars_cfg else None
     r["layout"] = layout_of(levels) if levels else "–"
@@ -873,6 +919,18 @@ def plot_all(out, rows, dpi=110):
 
 # ----------------------------------------------------------------------------- report
 
+def overrides_line(rows):
+    """"" when no run has --set overrides, else what they are (and for which runs)."""
+    by = {}
+    for r in rows:
+        by.setdefault(r.get("overrides") or "", []).append(r["name"])
+    if list(by) == [""]:
+        return ""
+    if len(by) == 1:
+        return f"; every run with `--set {next(iter(by))}`"
+    return "; " + "; ".join(f"{'--set ' + o if o else 'no --set'} ({', '.join(ns)})" for o, ns in sorted(by.items()))
+
+
 def builds_line(rows):
     """Which builds made the runs: pm2d's version and source revision from each summary.json
     (a resumed run names the build that finished it; summaries from before pm2d recorded its
@@ -894,7 +952,7 @@ def report(out, rows, quick, link_base=None):
     rows = [r for r in rows if r is not None]
     rel = os.path.relpath(out, link_base or ROOT)
     lines = [f"Study folder `{rel}`{' (quick variant, cases/walls/quick.toml)' if quick else ''}; "
-             f"{builds_line(rows)}; "
+             f"{builds_line(rows)}{overrides_line(rows)}; "
              f"{len(rows)} runs, {sum(1 for r in rows if r['status'] == 'completed')} completed.", ""]
     lines.append(markdown_table(rows, REPORT_KEYS))
     lines.append(f"All columns: `{rel}/summary.md`, `{rel}/summary.csv`.")

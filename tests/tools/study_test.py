@@ -322,6 +322,27 @@ with open(os.path.join(C, "logs", "l2-sb.lock"), "a") as lk:  # as if another pr
 r = study("--run-one", "l9-xx", "--out", C)
 check(r.returncode != 0 and "l9-xx" in (r.stdout + r.stderr), "--run-one with a bad name: an error naming it")
 
+# --set: a case key overridden in every run (here the new-contact option), recorded in the
+# run's case, part of its identity (same --set: skip; without it: the case changed), and named
+# by the report; a malformed --set is a usage error naming it
+D = os.path.join(work, "set")
+nc = ["--set", "materials.new_contacts=true"]
+r = study("--run-one", "urm", "--quick", "--max-steps", "600", "--out", D, "--threads", "1", *nc)
+sd = jload(os.path.join(D, "urm", "summary.json"))
+resolved = open(os.path.join(D, "urm", "case.resolved.toml")).read()
+check(r.returncode == 0 and sd.get("status") == "completed" and "new_contacts" in sd
+      and re.search(r"^new_contacts = true", resolved, re.M) is not None,
+      f"--set: the run has the override (exit {r.returncode}, summary new_contacts {sd.get('new_contacts')})")
+r = study("--run-one", "urm", "--quick", "--max-steps", "600", "--out", D, "--threads", "1", *nc)
+check(r.returncode == 0 and "skip (completed" in r.stdout, "--set: the same override again skips the run")
+r = study("--report", "--quick", "--only", "urm", "--out", D)
+check(r.returncode == 0 and "--set materials.new_contacts=true" in r.stdout, f"--report names the override: {r.stdout[:300]!r}")
+r = study("--quick", "--only", "urm", "--out", D, "--set", "new_contacts", "--no-plots")
+check(r.returncode == 2 and "new_contacts" in r.stderr, f"a malformed --set: exit 2 naming it (got {r.returncode})")
+r = study("--run-one", "urm", "--quick", "--max-steps", "600", "--out", D, "--threads", "1")
+check(r.returncode == 0 and "the case changed" in r.stdout and "new_contacts" not in jload(os.path.join(D, "urm", "summary.json")),
+      "--set: the same run without the override starts again")
+
 # 6. --collect (plots) and --report
 r = study("--collect", "--quick", "--out", A)
 plots = sorted(os.listdir(os.path.join(A, "plots"))) if os.path.isdir(os.path.join(A, "plots")) else []
