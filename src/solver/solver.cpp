@@ -375,15 +375,20 @@ void Solver::guard() const {
       kmax = std::max(kmax, kn);
     }
     const double dt_p = std::min(integ::critical_dt(P.m[worst], P.k_t[worst]), integ::critical_dt(P.I[worst], P.k_th[worst]));
+    const bool bonded = kmax > 0;
+    const std::string stiff = bonded ? fmt::format("contact stiffness {:.3g} … {:.3g} N/m, ratio {:.3g}", kmin, kmax, kmax / kmin)
+                                     : std::string("no bonded contacts");
+    const std::string cause =
+        !bonded ? fmt::format("forces from contacts or links that its mass does not account for (Δt = {:.4g}; "
+                              "with real masses give solver.dt = 0 for the automatic step)", w_.dt)
+        : w_.dt > dt_p ? fmt::format("the timestep Δt = {:.4g} is above this particle's critical value {:.4g}", w_.dt, dt_p)
+                       : fmt::format("the stiffness contrast of its contacts (ratio {:.3g}) with Δt = {:.4g}, critical {:.4g}",
+                                     kmax / kmin, w_.dt, dt_p);
     throw InstabilityError(fmt::format(
         "kinetic energy {:.4g} J exceeds the energy put in ({:.4g} J) at step {}: the most "
-        "energetic entity is particle {} (stable id {}, radius {:g} m, {} , contact stiffness "
-        "{:.3g} … {:.3g} N/m, ratio {:.3g}). Likely cause: {}",
+        "energetic entity is particle {} (stable id {}, radius {:g} m, {}, {}). Likely cause: {}",
         ek, input, w_.step, worst, P.id[worst], P.r[worst],
-        P.material[worst] == Material::Stone ? "stone" : "mortar", kmin, kmax, kmax / kmin,
-        w_.dt > dt_p ? fmt::format("the timestep Δt = {:.4g} is above this particle's critical value {:.4g}", w_.dt, dt_p)
-                     : fmt::format("the stiffness contrast of its contacts (ratio {:.3g}) with Δt = {:.4g}, critical {:.4g}",
-                                   kmax / kmin, w_.dt, dt_p)));
+        P.material[worst] == Material::Stone ? "stone" : "mortar", stiff, cause));
   }
 }
 

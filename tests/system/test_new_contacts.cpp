@@ -96,6 +96,33 @@ TEST(NewContacts, HeadOnCollisionOfTwoEqualDiscsIsElasticWithTheSpringsDuration)
   EXPECT_EQ(w.newc->active_pairs(), 0u) << "apart again, no force";
 }
 
+TEST(NewContacts, StiffnessCapKeepsACollisionStableAtATimestepTheNaturalSpringWouldNotSurvive) {
+  // Real masses, user Δt = 2 √(m / k_n): above the critical step of the natural spring (for the
+  // reduced mass m/2 it is √2 √(m / k_n)). The cap (six such contacts within 4m/Δt²) softens
+  // the spring instead: the collision stays finite, conserves momentum and stays elastic.
+  const Case probe = free_case(1.0);
+  const double m = disc_mass(probe), kn = probe.materials.mm.E_bar * kT / 2, v = 0.5;
+  Case cs = free_case(2 * std::sqrt(m / kn));
+  World w;
+  w.cs = cs;
+  w.P.add(0.0, 0.0, kR, Material::Mortar, kNone);
+  w.P.add(2 * kR + 0.02 * kR, 0.0, kR, Material::Mortar, kNone);
+  w.newc = NewContacts::build(w);
+  Solver s(w);
+  w.P.vx[0] = v;
+  w.P.vx[1] = -v;
+  const double e0 = s.measure().kinetic;
+  s.energy_in0 = e0;  // the energy put in: the initial motion (for the guard)
+  for (int i = 0; i < 400; ++i) {
+    s.step();
+    s.guard();
+  }
+  EXPECT_NEAR(w.P.m[0] * w.P.vx[0] + w.P.m[1] * w.P.vx[1], 0.0, 1e-12 * m * v) << "momentum";
+  EXPECT_LT(w.P.vx[0], 0.0) << "bounced";
+  EXPECT_NEAR(s.measure().kinetic, e0, 0.1 * e0) << "no energy created by the large step";
+  EXPECT_EQ(w.newc->active_pairs(), 0u);
+}
+
 TEST(NewContacts, FrictionDeceleratesASlidingDiscUntilItRollsAtTwoThirds) {
   // A disc sliding on a platen: friction μ m g slows it at μ g and spins it up at
   // 2 μ g / R until v = ωR, which happens at v = 2/3 v0 (I = ½ m R²).
