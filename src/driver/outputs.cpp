@@ -26,6 +26,7 @@ const std::vector<std::string>& RunOutputs::curve_columns() {
 struct RunOutputs::Vtk {
   PvdSeries particles, contacts, platens;
   std::unique_ptr<PvdSeries> bars, plates;  ///< only with bars
+  std::unique_ptr<PvdSeries> newc;          ///< only with materials.new_contacts
   int index = 0;
   std::uint64_t last_step = ~0ull;
   explicit Vtk(const std::string& dir)
@@ -94,6 +95,10 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
         series->drop_after(t);
       }
     }
+    if (world_->newc && fs::exists(fs::path(dir_) / "vtk" / "new-contacts.pvd")) {
+      vtk_->newc = std::make_unique<PvdSeries>((fs::path(dir_) / "vtk").string(), "new-contacts");
+      vtk_->newc->drop_after(t);
+    }
     vtk_->index = static_cast<int>(c.vtk_frames);
     vtk_->last_step = c.vtk_last_step;
   }
@@ -151,6 +156,8 @@ void RunOutputs::vtk_state(World& w, const Solver& s) {
                   {VtkField::scalar("wall", wid.data())});
   vtk_->platens.add(static_cast<double>(w.step), wf);
 
+  if (w.newc) new_contacts_vtk(w, dir.string(), tag);
+
   if (w.frame) {
     std::vector<std::string> files;
     w.frame->vtk(w, dir.string(), tag, files);
@@ -161,6 +168,37 @@ void RunOutputs::vtk_state(World& w, const Solver& s) {
       series->add(static_cast<double>(w.step), f);
     }
   }
+}
+
+// The new contacts carrying force (materials.new_contacts) as segments: particle to particle,
+// and particle centre to its contact point on a platen (points: the particles, then those
+// contact points). Fields: normal and shear force (N), kind 0 pair / 1 platen.
+void RunOutputs::new_contacts_vtk(const World& w, const std::string& dir, const std::string& tag) {
+  const ParticleStore& P = w.P;
+  const NewContacts& m = *w.newc;
+  std::vector<double> px(P.x), py(P.y), fn, ft;
+  std::vector<std::int32_t> conn;
+  std::vector<std::uint8_t> kind;
+  for (std::size_t k = 0; k < m.pairs.size(); ++k) {
+    if (!(m.pairs.Fn[k] < 0)) continue;
+    conn.push_back(m.pairs.a[k]); conn.push_back(m.pairs.b[k]);
+    fn.push_back(m.pairs.Fn[k]); ft.push_back(m.pairs.Fs[k]); kind.push_back(0);
+  }
+  for (std::size_t k = 0; k < m.walls.size(); ++k) {
+    if (!(m.walls.Fn[k] < 0)) continue;
+    const Index a = m.walls.a[k];
+    const Wall& W = w.walls[m.walls.b[k]];
+    const V2 x{P.x[a], P.y[a]}, nw = W.normal(), xc = x + dot(W.X - x, nw) * nw;
+    conn.push_back(a); conn.push_back(static_cast<std::int32_t>(px.size()));
+    px.push_back(xc.x); py.push_back(xc.y);
+    fn.push_back(m.walls.Fn[k]); ft.push_back(m.walls.Fs[k]); kind.push_back(1);
+  }
+  const std::string f = "new-contacts_" + tag + ".vtu";
+  write_vtu_lines((fs::path(dir) / f).string(), px.size(), px.data(), py.data(), kind.size(), conn.data(),
+                  {VtkField::scalar("normal_force", fn.data()), VtkField::scalar("shear_force", ft.data()),
+                   VtkField::scalar("kind", kind.data())});
+  if (!vtk_->newc) vtk_->newc = std::make_unique<PvdSeries>(dir, "new-contacts");
+  vtk_->newc->add(static_cast<double>(w.step), f);
 }
 
 void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {

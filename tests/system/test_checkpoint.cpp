@@ -767,5 +767,13 @@ TEST_F(Checkpoint, NewContactsSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupt
     ASSERT_EQ(run_pm2d({"resume", d.string(), "--threads", threads, "--quiet"}, d.string() + ".log"), 0)
         << slurp(d.string() + ".log");
     expect_same(want, outcome(d));
+    // The new contacts' own VTK series (segments of the contacts carrying force).
+    for (const char* f : {"vtk/new-contacts.pvd", "vtk/new-contacts_000004.vtu"}) {
+      EXPECT_FALSE(slurp(r / f).empty()) << f;
+      EXPECT_TRUE(slurp(d / f) == slurp(r / f)) << f << " differs";
+    }
   }
+  const std::string last = slurp(r / "vtk" / "new-contacts_000004.vtu");
+  EXPECT_NE(last.find("normal_force"), std::string::npos);
+  EXPECT_EQ(last.find("NumberOfCells=\"0\""), std::string::npos) << "the last frame shows contacts";
 }
