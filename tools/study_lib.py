@@ -917,6 +917,59 @@ def plot_all(out, rows, dpi=110):
     return written
 
 
+def against(out, other, names, dpi=110):
+    """Two study folders side by side (e.g. the matrix and a --set variant of it): one panel
+    per run present in both, its two stress–displacement curves, and a markdown table of
+    peak, δ at peak and ductility in each with the change. Writes
+    OUT/plots/against_<basename of OTHER>.png; returns (table text, png path or None)."""
+    a = {r["name"]: r for r in collect(out, names) if r.get("curve")}
+    b = {r["name"]: r for r in collect(other, names) if r.get("curve")}
+    common = [n for n in names if n in a and n in b]
+    if not common:
+        return f"study: no run with a curve in both {out} and {other}", None
+    la, lb = os.path.basename(os.path.normpath(out)), os.path.basename(os.path.normpath(other))
+    head = ["run", f"peak σ_v {la} (MPa)", f"peak σ_v {lb} (MPa)", "change (%)", f"δ at peak {la} (mm)",
+            f"δ at peak {lb} (mm)", f"ductility {la}", f"ductility {lb}", f"δ at end {la} (mm)", f"δ at end {lb} (mm)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for n in common:
+        x, y = a[n], b[n]
+        ch = 100.0 * (x["peak_stress_MPa"] / y["peak_stress_MPa"] - 1.0) if y.get("peak_stress_MPa") else float("nan")
+        lines.append("| " + " | ".join([n, cell(x, "peak_stress_MPa", True), cell(y, "peak_stress_MPa", True), f"{ch:+.1f}",
+                                        cell(x, "disp_at_peak_mm", True), cell(y, "disp_at_peak_mm", True),
+                                        cell(x, "ductility", True), cell(y, "ductility", True),
+                                        cell(x, "final_disp_mm", True), cell(y, "final_disp_mm", True)]) + " |")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cols = min(4, len(common))
+    rows_n = (len(common) + cols - 1) // cols
+    fig, axes = plt.subplots(rows_n, cols, figsize=(4.2 * cols, 3.6 * rows_n), sharey=True, squeeze=False)
+    for ax, n in zip(axes.flat, common):
+        for r, lab, ls in ((a[n], la, "-"), (b[n], lb, "--")):
+            c = r["curve"]
+            ax.plot([0.0] + c["disp_mm"], [0.0] + c["stress_MPa"], ls, color=_style(n)["color"], label=lab)
+            ip = r["peak_row"]
+            ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=_style(n)["color"])
+        ax.set_title(describe(n), fontsize=9)
+        ax.set_xlabel("δ_v (mm)")
+        ax.set_xlim(left=0)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    top = max(max(r[n]["curve"]["stress_MPa"]) for r in (a, b) for n in common)
+    axes[0][0].set_ylim(0, 1.08 * top)  # shared by the panels
+    for ax in axes.flat[len(common):]:
+        ax.set_visible(False)
+    for row in axes:
+        row[0].set_ylabel("σ_v (MPa)")
+    fig.suptitle(f"{la} (solid) against {lb} (dashed); dots: peaks", fontsize=11)
+    fig.tight_layout()
+    os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+    path = os.path.join(out, "plots", f"against_{lb}.png")
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return "\n".join(lines) + "\n", path
+
+
 # ----------------------------------------------------------------------------- report
 
 def overrides_line(rows):

@@ -342,6 +342,13 @@ check(r.returncode == 2 and "new_contacts" in r.stderr, f"a malformed --set: exi
 r = study("--run-one", "urm", "--quick", "--max-steps", "600", "--out", D, "--threads", "1")
 check(r.returncode == 0 and "the case changed" in r.stdout and "new_contacts" not in jload(os.path.join(D, "urm", "summary.json")),
       "--set: the same run without the override starts again")
+# --against: this folder's runs against another folder's (the runs both have)
+r = study("--against", A, "--out", D, "--only", "urm,l2-sb")
+png = os.path.join(D, "plots", "against_" + os.path.basename(A) + ".png")
+check(r.returncode == 0 and "| urm |" in r.stdout and "| l2-sb |" not in r.stdout and os.path.getsize(png) > 5000,
+      f"--against: the common run's table row and the picture (exit {r.returncode})")
+r = study("--against", os.path.join(work, "nothing-here"), "--out", D)
+check(r.returncode == 1 and "no run with a curve in both" in r.stdout, "--against a folder without runs: exit 1, said")
 
 # 6. --collect (plots) and --report
 r = study("--collect", "--quick", "--out", A)
