@@ -815,6 +815,14 @@ def overview_figure(plt, rows):
     return fig
 
 
+def _curve(ax, r, n, label, ls=None):
+    """One run's stress–displacement curve (from the origin) with a dot at its peak."""
+    c, st = r["curve"], _style(n)
+    ax.plot([0.0] + c["disp_mm"], [0.0] + c["stress_MPa"], **({**st, "ls": ls} if ls else st), label=label)
+    ip = r["peak_row"]
+    ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=st["color"])
+
+
 def plot_all(out, rows, dpi=110):
     import matplotlib
     matplotlib.use("Agg")
@@ -843,10 +851,7 @@ def plot_all(out, rows, dpi=110):
         fig, axes = plt.subplots(1, len(present), figsize=(max(6.4, 5.2 * len(present)), 4.8), sharey=True, squeeze=False)
         for ax, (sub, ns) in zip(axes[0], present):
             for n in ns:
-                c = by[n]["curve"]
-                ax.plot([0.0] + c["disp_mm"], [0.0] + c["stress_MPa"], label=describe(n), **_style(n))
-                ip = by[n]["peak_row"]
-                ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=_style(n)["color"])
+                _curve(ax, by[n], n, describe(n))
             ax.set_title(sub)
             ax.set_xlabel("top-platen displacement δ_v (mm)")
             ax.grid(alpha=0.3)
@@ -946,10 +951,7 @@ def against(out, other, names, dpi=110):
     fig, axes = plt.subplots(rows_n, cols, figsize=(4.2 * cols, 3.6 * rows_n), sharey=True, squeeze=False)
     for ax, n in zip(axes.flat, common):
         for r, lab, ls in ((a[n], la, "-"), (b[n], lb, "--")):
-            c = r["curve"]
-            ax.plot([0.0] + c["disp_mm"], [0.0] + c["stress_MPa"], ls, color=_style(n)["color"], label=lab)
-            ip = r["peak_row"]
-            ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=_style(n)["color"])
+            _curve(ax, r, n, lab, ls)
         ax.set_title(describe(n), fontsize=9)
         ax.set_xlabel("δ_v (mm)")
         ax.set_xlim(left=0)

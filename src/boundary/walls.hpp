@@ -31,6 +31,12 @@ struct Wall {
   }
 };
 
+/// Adds a contact's action on the wall: force F at the contact point xc (moment about X).
+inline void add_reaction(Wall& W, V2 xc, V2 F) {
+  W.F = W.F + F;
+  W.M += cross(xc - W.X, F);
+}
+
 /// Indices of the two platens in World::walls.
 constexpr std::uint8_t kBottomPlaten = 0, kTopPlaten = 1;
 

@@ -83,6 +83,9 @@ void NewContacts::derive_exclusions(const World& w) {
   }
   for (std::size_t i = 0; i < n; ++i) std::sort(excl_.begin() + excl_start_[i], excl_.begin() + excl_start_[i + 1]);
   on_platen_.assign(n, 0);
+  // The step's displacement check, one slot per block of particles: sized here (set-up and
+  // restore), never by rebuild(), which runs while other threads may still read it.
+  scratch_.assign((n + kBlock - 1) / kBlock, 0.0);
   for (std::size_t c = 0; c < w.WC.size(); ++c)
     if (w.WC.wall[c] < platen_count(w)) on_platen_[w.WC.p[c]] |= static_cast<std::uint8_t>(1u << w.WC.wall[c]);
 }
@@ -250,9 +253,7 @@ void NewContacts::rebuild(const World& w) {
 
 void NewContacts::update_omp(World& w) {
   const ParticleStore& P = w.P;
-  const std::size_t n = P.size(), nb = (n + kBlock - 1) / kBlock;
-#pragma omp single
-  scratch_.assign(nb, 0.0);
+  const std::size_t n = P.size(), nb = scratch_.size();  // sized by derive_exclusions
   // The platens' move is read before the loop's barrier: once past it, one thread may be
   // rebuilding (which resets the references) while another still decides.
   double wall_move = 0;
@@ -281,7 +282,9 @@ void NewContacts::forces_omp(World& w, bool energy) {
   ParticleStore& P = w.P;
   const Index np = static_cast<Index>(pairs.size()), nw = static_cast<Index>(walls.size());
   const Real dt = w.dt;
-#pragma omp for schedule(static)
+  // No barrier between the two candidate loops (they write different slots and read only
+  // particle positions and velocities); the platen loop's barrier ends both before the gather.
+#pragma omp for schedule(static) nowait
   for (Index k = 0; k < np; ++k) {
     const Index a = pairs.a[k], b = pairs.b[k];
     const newc::Out o = newc::pair({P.x[a], P.y[a]}, {P.x[b], P.y[b]}, {P.vx[a], P.vy[a]}, {P.vx[b], P.vy[b]},
@@ -317,10 +320,7 @@ void NewContacts::forces_omp(World& w, bool energy) {
 void NewContacts::wall_reactions(World& w) const {
   const std::size_t np = pairs.size();
   for (std::size_t k = 0; k < walls.size(); ++k) {
-    Wall& W = w.walls[walls.b[k]];
-    const V2 F = -outF_[np + k];  // on the wall
-    W.F = W.F + F;
-    W.M += cross(outXc_[np + k] - W.X, F);
+    add_reaction(w.walls[walls.b[k]], outXc_[np + k], -outF_[np + k]);
   }
 }
 

@@ -129,8 +129,7 @@ class NewContacts {
   std::vector<Index> touched_, gather_start_, gather_;  ///< CSR over touched particles
   std::vector<V2> outF_, outXc_;              ///< per candidate slot (pairs, then walls)
   std::vector<Real> outMA_, outMB_, outDiss_;
-  std::vector<double> scratch_;
-  bool rebuild_now_ = false;
+  std::vector<double> scratch_;  ///< per block of particles: largest squared displacement
 };
 
 }  // namespace pm2d

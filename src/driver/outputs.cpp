@@ -86,18 +86,14 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
     vtk_->particles.drop_after(t);
     vtk_->contacts.drop_after(t);
     vtk_->platens.drop_after(t);
-    if (world_->frame) {  // the bar and plate series, when the run wrote them
-      const std::string vdir = (fs::path(dir_) / "vtk").string();
-      for (const char* name : {"bars", "plates"}) {
-        if (!fs::exists(fs::path(vdir) / (std::string(name) + ".pvd"))) continue;
-        auto& series = name[0] == 'b' ? vtk_->bars : vtk_->plates;
-        series = std::make_unique<PvdSeries>(vdir, name);
-        series->drop_after(t);
-      }
-    }
-    if (world_->newc && fs::exists(fs::path(dir_) / "vtk" / "new-contacts.pvd")) {
-      vtk_->newc = std::make_unique<PvdSeries>((fs::path(dir_) / "vtk").string(), "new-contacts");
-      vtk_->newc->drop_after(t);
+    // The optional modules' series (bars, plates, new contacts), when the run wrote them.
+    const std::string vdir = (fs::path(dir_) / "vtk").string();
+    const std::pair<const char*, std::unique_ptr<PvdSeries>*> optional[] = {
+        {"bars", &vtk_->bars}, {"plates", &vtk_->plates}, {"new-contacts", &vtk_->newc}};
+    for (const auto& [name, series] : optional) {
+      if (!fs::exists(fs::path(vdir) / (std::string(name) + ".pvd"))) continue;
+      *series = std::make_unique<PvdSeries>(vdir, name);
+      (*series)->drop_after(t);
     }
     vtk_->index = static_cast<int>(c.vtk_frames);
     vtk_->last_step = c.vtk_last_step;

@@ -423,17 +423,16 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   Solver s(w);
   // The Solver keeps pointers to the optional modules: those objects stay, with the stored
   // content moved into them.
-  CopyablePtr<FrameModule> live = std::move(w.frame);
+  CopyablePtr<FrameModule> live_frame = std::move(w.frame);
   CopyablePtr<NewContacts> live_newc = std::move(w.newc);
   w = std::move(stored);
-  if (live) {
-    *live = std::move(*w.frame);
-    w.frame = std::move(live);
-  }
-  if (live_newc) {
-    *live_newc = std::move(*w.newc);
-    w.newc = std::move(live_newc);
-  }
+  auto keep = [](auto& live, auto& in_world) {
+    if (!live) return;
+    *live = std::move(*in_world);
+    in_world = std::move(live);
+  };
+  keep(live_frame, w.frame);
+  keep(live_newc, w.newc);
   s.rate = st.solver.rate;
   s.peak_stress = st.solver.peak_stress;
   s.disp_at_peak = st.solver.disp_at_peak;

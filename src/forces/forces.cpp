@@ -92,9 +92,7 @@ void wall_reactions(World& w) {
   for (std::size_t i = 0; i < C.size(); ++i) {
     Wall& W = w.walls[C.wall[i]];
     const V2 n = W.normal();
-    const V2 F = -(C.Fn[i] * n + C.Fs[i] * perp(n));  // on the wall
-    W.F = W.F + F;
-    W.M += cross(V2{C.xc[i], C.yc[i]} - W.X, F);
+    add_reaction(W, {C.xc[i], C.yc[i]}, -(C.Fn[i] * n + C.Fs[i] * perp(n)));
   }
 }
 

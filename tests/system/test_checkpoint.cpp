@@ -232,7 +232,7 @@ TEST(CheckpointLayout, Guards) {
   EXPECT_EQ(sizeof(FrameModule), 1280u)
       << "FrameModule changed: store the new member in write_frame/read_frame or rebuild it in restore_derived";
   // Its stores have field tables; the references, skin and tallies are listed in write_newc.
-  EXPECT_EQ(sizeof(NewContacts), 872u)
+  EXPECT_EQ(sizeof(NewContacts), 864u)
       << "NewContacts changed: store the new member in write_newc/read_newc or derive it in restore_derived";
 }
 

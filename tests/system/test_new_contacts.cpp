@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "support.hpp"
 
@@ -53,11 +54,6 @@ TEST(NewContacts, OffByDefaultNothingIsBuilt) {
   World v = assemble(cs);
   ASSERT_TRUE(v.newc);
   EXPECT_EQ(v.modules.back(), "new-contacts");
-  // Bonded neighbours are never candidates: every candidate pair is a non-neighbour.
-  for (std::size_t k = 0; k < v.newc->pairs.size(); ++k)
-    for (std::size_t c = 0; c < v.C.size(); ++c)
-      ASSERT_FALSE((v.C.a[c] == v.newc->pairs.a[k] && v.C.b[c] == v.newc->pairs.b[k]) ||
-                   (v.C.b[c] == v.newc->pairs.a[k] && v.C.a[c] == v.newc->pairs.b[k]));
 }
 
 TEST(NewContacts, HeadOnCollisionOfTwoEqualDiscsIsElasticWithTheSpringsDuration) {
@@ -220,6 +216,12 @@ TEST(NewContacts, CrushedSpecimenIsDeterministicAtAnyThreadCountAndOnTheReferenc
     rebuilds = w.newc->rebuilds();
     const Monitor m = s.measure();
     EXPECT_LT(m.energy_error, 0.05) << "energy balance with new contacts";
+    // Bonded neighbours are never candidates: every candidate pair is a non-neighbour.
+    std::set<std::pair<Index, Index>> bonded;
+    for (std::size_t c = 0; c < w.C.size(); ++c) bonded.emplace(std::min(w.C.a[c], w.C.b[c]), std::max(w.C.a[c], w.C.b[c]));
+    ASSERT_GT(w.newc->pairs.size(), 0u);
+    for (std::size_t c = 0; c < w.newc->pairs.size(); ++c)
+      ASSERT_FALSE(bonded.count({w.newc->pairs.a[c], w.newc->pairs.b[c]})) << "candidate " << c << " is bonded";
     for (std::size_t c = 0; c < w.newc->pairs.size(); ++c) {
       ASSERT_LE(w.newc->pairs.Fn[c], 0.0) << "compression only";
       ASSERT_LE(std::fabs(w.newc->pairs.Fs[c]), cs.materials.mm.mu * -w.newc->pairs.Fn[c] * (1 + 1e-12) + 1e-300);
