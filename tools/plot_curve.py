@@ -13,6 +13,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfiles import save_figure  # noqa: E402
+
 
 def read_curve(path):
     with open(path, newline="") as f:
@@ -56,15 +59,18 @@ def plot(out_dir):
     ax[2].grid(alpha=0.3)
     fig.tight_layout()
     png = os.path.join(out_dir, "curve.png")
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    save_figure(fig, png, 110)
     print(png)
     return png
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
+    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__, file=sys.stderr)
+        sys.exit(0 if len(sys.argv) > 1 else 2)
+    missing = [d for d in sys.argv[1:] if not os.path.isfile(os.path.join(d, "curve.csv"))]
+    if missing:
+        print(f"plot_curve: no curve.csv in {', '.join(missing)} (give pm2d output folders)", file=sys.stderr)
         sys.exit(2)
     for d in sys.argv[1:]:
         plot(d)

@@ -31,10 +31,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfiles import save_figure  # noqa: E402
 
 VTK_TYPES = {"Float64": "f8", "Float32": "f4", "Int64": "i8", "Int32": "i4", "UInt8": "u1",
              "UInt32": "u4", "UInt64": "u8", "Int8": "i1"}
+
 
 
 def read_vtu(path):
@@ -164,8 +167,7 @@ def plot_stones(P, title, path, dpi):
                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7))
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    save_figure(fig, path, dpi)
 
 
 def plot_material(P, title, path, dpi):
@@ -177,8 +179,7 @@ def plot_material(P, title, path, dpi):
     ns, nm = int((mat == 0).sum()), int((mat == 1).sum())
     ax.set_title(f"{title}\nstone particles {ns} (brown), mortar particles {nm} (grey)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    save_figure(fig, path, dpi)
 
 
 def expelled(P, margin_frac=0.1):
@@ -234,8 +235,7 @@ def plot_damage(P, C, title, path, dpi):
     ax.set_title(f"{title}\ncontacts {n_all}, damaged {n_damaged}, cracked (D = 1) {n_cracked}"
                  + (f"\nnot drawn: {', '.join(left_out)}" if left_out else ""), fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    save_figure(fig, path, dpi)
 
 
 def main(argv):

@@ -5,6 +5,7 @@ test (tests/tools/study_test.py). Needs Debian's python3 (tomllib, numpy, matplo
 import csv
 import fcntl
 import hashlib
+import io
 import json
 import math
 import os
@@ -17,6 +18,9 @@ import subprocess
 import sys
 import time
 import tomllib
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfiles import save_figure, write_atomic, write_json  # noqa: E402
 
 TOOLS = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(TOOLS)
@@ -317,9 +321,7 @@ def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets):
         elif force and (status or ck):
             log(out, f"{name}: --force: starting again")
         fresh_dir(d)
-        with open(case + ".tmp", "w") as f:
-            f.write(text)
-        os.replace(case + ".tmp", case)
+        write_atomic(case, text)
         log(out, f"{name}: run")
         code = run_forwarding_signals([pm2d, "run", case, "--out", d, *thr], log_path(out, name))
     seconds = time.time() - t0
@@ -379,9 +381,7 @@ def record_invocation(out, name, mode, code, seconds, threads):
     rec["invocations"].append(dict(mode=mode, exit=code, seconds=round(seconds, 2), threads=threads,
                                    host=socket.gethostname(), cpu=cpu_model(), cores=os.cpu_count(),
                                    finished=time.strftime("%Y-%m-%d %H:%M:%S")))
-    with open(p + ".tmp", "w") as f:
-        json.dump(rec, f, indent=1)
-    os.replace(p + ".tmp", p)
+    write_json(p, rec, indent=1)
 
 
 # ----------------------------------------------------------------------------- progress
@@ -688,14 +688,14 @@ def csv_header():
 
 def write_summary(out, rows):
     rows = [r for r in rows if r is not None]
-    with open(os.path.join(out, "summary.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(csv_header())
-        for r in rows:
-            w.writerow([cell(r, k, md=False) for k, _ in COLUMNS] + bar_level_cells(r))
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(csv_header())
+    for r in rows:
+        w.writerow([cell(r, k, md=False) for k, _ in COLUMNS] + bar_level_cells(r))
+    write_atomic(os.path.join(out, "summary.csv"), buf.getvalue())
     text = markdown_table(rows)
-    with open(os.path.join(out, "summary.md"), "w") as f:
-        f.write(text)
+    write_atomic(os.path.join(out, "summary.md"), text)
     return text
 
 
@@ -823,13 +823,19 @@ def _curve(ax, r, n, label, ls=None):
     ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=st["color"])
 
 
-def plot_all(out, rows, dpi=110):
+def _plotting():
+    """matplotlib (no display) and our plot_model, imported only when a picture is drawn."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    sys.path.insert(0, TOOLS)
+    if TOOLS not in sys.path:
+        sys.path.insert(0, TOOLS)
     import plot_model
+    return plt, plot_model
+
+
+def plot_all(out, rows, dpi=110):
+    plt, plot_model = _plotting()
 
     pdir = os.path.join(out, "plots")
     os.makedirs(pdir, exist_ok=True)
@@ -839,8 +845,7 @@ def plot_all(out, rows, dpi=110):
     def save(fig, name):
         fig.tight_layout()
         path = os.path.join(pdir, name)
-        fig.savefig(path, dpi=dpi)
-        plt.close(fig)
+        save_figure(fig, path, dpi)
         written.append(path)
 
     for key, title, panels in GROUPS:
@@ -943,9 +948,7 @@ def against(out, other, names, dpi=110):
                                         cell(x, "disp_at_peak_mm", True), cell(y, "disp_at_peak_mm", True),
                                         cell(x, "ductility", True), cell(y, "ductility", True),
                                         cell(x, "final_disp_mm", True), cell(y, "final_disp_mm", True)]) + " |")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt, plot_model = _plotting()
     cols = min(4, len(common))
     rows_n = (len(common) + cols - 1) // cols
     fig, axes = plt.subplots(rows_n, cols, figsize=(4.2 * cols, 3.6 * rows_n), sharey=True, squeeze=False)
@@ -967,8 +970,7 @@ def against(out, other, names, dpi=110):
     fig.tight_layout()
     os.makedirs(os.path.join(out, "plots"), exist_ok=True)
     path = os.path.join(out, "plots", f"against_{lb}.png")
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    save_figure(fig, path, dpi)
     return "\n".join(lines) + "\n", path
 
 
@@ -1052,8 +1054,9 @@ ARCHIVE_RUN_FILES = ("summary.json", "curve.csv", "bars.csv", "case.resolved.tom
 
 def _copy_atomic(src, dst):
     os.makedirs(os.path.dirname(dst), exist_ok=True)
-    shutil.copy2(src, dst + ".tmp")
-    os.replace(dst + ".tmp", dst)
+    tmp = f"{dst}.{os.getpid()}.tmp"  # as outfiles.write_atomic
+    shutil.copy2(src, tmp)
+    os.replace(tmp, dst)
 
 
 def archive(out, dest, names):

@@ -264,6 +264,28 @@ for n in S:
         check(open(os.path.join(B, n, f), "rb").read() == open(os.path.join(A, n, f), "rb").read(),
               f"resumed {n}: {f} byte-identical to the uninterrupted run")
 
+# 4b. two calls at once on one study folder (GNU parallel): each reports its own run as
+#     completed (a shared joblog made the first call, once the second had started, report
+#     its completed run as failed)
+if have_parallel:
+    F = os.path.join(work, "F")
+    calls = []
+    for n, steps in (("urm", 2000), ("l1-sb", 600)):
+        c = [py, tool, "--pm2d", pm2d, "--quick", "--only", n, "--max-steps", str(steps), "--out", F,
+             "--no-plots", "--jobs", "1", "--threads", "1", "--executor", "parallel"]
+        print("$ " + " ".join(c) + " &", flush=True)
+        calls.append(subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+        t0 = time.time()
+        while n == "urm" and not os.path.exists(os.path.join(F, "urm", "curve.csv")) and time.time() - t0 < 120:
+            time.sleep(0.05)  # the second call starts while the first one's run is going
+    outs = [c.communicate(timeout=600)[0] for c in calls]
+    for (n, out), c in zip((("urm", outs[0]), ("l1-sb", outs[1])), calls):
+        fin = [line for line in out.splitlines() if "finished in" in line]
+        check(c.returncode == 0 and fin and "1 completed" in fin[-1] and "failed" not in fin[-1],
+              f"two calls at once: the {n} call exits 0 and reports it completed (exit {c.returncode}, {fin})")
+    left = [f for f in os.listdir(os.path.join(F, "logs")) if "joblog" in f]
+    check(not left, f"two calls at once: no joblog left behind ({left})")
+
 # 5. Slurm script; one array task run as Slurm would; a changed case starts again
 C = os.path.join(work, "C")
 r = study("--slurm", "--quick", "--only", "urm,l2-sb,l3-wb-np", "--max-steps", "1000", "--out", C)
