@@ -4,6 +4,7 @@ Each file is written to a temporary name beside it and renamed over the old one,
 crash or a second call writing the same folder never leaves or sees half a table or picture."""
 import json
 import os
+import shutil
 
 
 def _tmp(path):
@@ -15,6 +16,14 @@ def write_atomic(path, text):
     with open(tmp, "w", newline="") as f:
         f.write(text)
     os.replace(tmp, path)
+
+
+def copy_atomic(src, dst):
+    """src copied to dst (metadata too), the folder made if missing."""
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    tmp = _tmp(dst)
+    shutil.copy2(src, tmp)
+    os.replace(tmp, dst)
 
 
 def write_json(path, obj, indent=None):

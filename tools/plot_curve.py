@@ -12,9 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from outfiles import save_figure  # noqa: E402
+from outfiles import save_figure  # noqa: E402  (tools/ is on sys.path: the script's folder)
 
 
 def read_curve(path):

@@ -31,13 +31,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from outfiles import save_figure  # noqa: E402
+from outfiles import save_figure  # noqa: E402  (tools/ is on sys.path: the script's folder or the importer's)
 
 VTK_TYPES = {"Float64": "f8", "Float32": "f4", "Int64": "i8", "Int32": "i4", "UInt8": "u1",
              "UInt32": "u4", "UInt64": "u8", "Int8": "i1"}
-
 
 
 def read_vtu(path):

@@ -15,12 +15,10 @@ import shutil
 import signal
 import socket
 import subprocess
-import sys
 import time
 import tomllib
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from outfiles import save_figure, write_atomic, write_json  # noqa: E402
+from outfiles import copy_atomic, save_figure, write_atomic, write_json
 
 TOOLS = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(TOOLS)
@@ -823,19 +821,17 @@ def _curve(ax, r, n, label, ls=None):
     ax.plot([c["disp_mm"][ip]], [c["stress_MPa"][ip]], "o", ms=4, color=st["color"])
 
 
-def _plotting():
-    """matplotlib (no display) and our plot_model, imported only when a picture is drawn."""
+def _pyplot():
+    """matplotlib without a display, imported only when a picture is drawn."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    if TOOLS not in sys.path:
-        sys.path.insert(0, TOOLS)
-    import plot_model
-    return plt, plot_model
+    return plt
 
 
 def plot_all(out, rows, dpi=110):
-    plt, plot_model = _plotting()
+    plt = _pyplot()
+    import plot_model
 
     pdir = os.path.join(out, "plots")
     os.makedirs(pdir, exist_ok=True)
@@ -948,7 +944,7 @@ def against(out, other, names, dpi=110):
                                         cell(x, "disp_at_peak_mm", True), cell(y, "disp_at_peak_mm", True),
                                         cell(x, "ductility", True), cell(y, "ductility", True),
                                         cell(x, "final_disp_mm", True), cell(y, "final_disp_mm", True)]) + " |")
-    plt, plot_model = _plotting()
+    plt = _pyplot()
     cols = min(4, len(common))
     rows_n = (len(common) + cols - 1) // cols
     fig, axes = plt.subplots(rows_n, cols, figsize=(4.2 * cols, 3.6 * rows_n), sharey=True, squeeze=False)
@@ -1052,13 +1048,6 @@ def collect(out, names):
 ARCHIVE_RUN_FILES = ("summary.json", "curve.csv", "bars.csv", "case.resolved.toml")
 
 
-def _copy_atomic(src, dst):
-    os.makedirs(os.path.dirname(dst), exist_ok=True)
-    tmp = f"{dst}.{os.getpid()}.tmp"  # as outfiles.write_atomic
-    shutil.copy2(src, tmp)
-    os.replace(tmp, dst)
-
-
 def archive(out, dest, names):
     """Copy the light results of the runs in OUT that have a summary.json into DEST, in the
     study folder's own layout: per run its case (OUT/cases), invocation record and log
@@ -1079,7 +1068,7 @@ def archive(out, dest, names):
         files += [os.path.join("plots", p) for p in plots
                   if p.startswith(f"damage_{n}_") or p in (f"cracks_{n}.png", f"bars_{n}.png")]
     for f in files:
-        _copy_atomic(os.path.join(out, f), os.path.join(dest, f))
+        copy_atomic(os.path.join(out, f), os.path.join(dest, f))
     return done
 
 
