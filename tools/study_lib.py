@@ -784,18 +784,21 @@ def overview_figure(plt, rows):
     runs = [r for r in rows if r["name"] != "urm"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.5, 0.32 * len(runs) + 1.8), sharey=True)
     ys = list(range(len(runs)))[::-1]
+    # values just past the bar's end, on white: the urm line never strikes one through
+    label = dict(va="center", fontsize=7, textcoords="offset points", zorder=4,
+                 bbox=dict(facecolor="white", edgecolor="none", pad=0.5))
     for y, r in zip(ys, runs):
         col = _style(r["name"])["color"]
         gain, duct = r.get("increase_over_urm_pct"), r.get("ductility")
         if gain is not None:
             lb = r.get("peak_is_lower_bound")
             a1.barh(y, gain, color=col, alpha=0.8, hatch="//" if lb else None, edgecolor="k", lw=0.4)
-            a1.text(gain, y, f" {'≥ ' if lb else ''}{gain:+.1f}", va="center",
-                    ha="left" if gain >= 0 else "right", fontsize=7)
+            a1.annotate(f"{'≥ ' if lb else ''}{gain:+.1f}", (gain, y),
+                        xytext=(3 if gain >= 0 else -3, 0), ha="left" if gain >= 0 else "right", **label)
         if duct is not None:
             lb = ductility_is_lower_bound(r)
             a2.barh(y, duct, color=col, alpha=0.8, hatch="//" if lb else None, edgecolor="k", lw=0.4)
-            a2.text(duct, y, f" {'≥ ' if lb else ''}{duct:.2f}", va="center", fontsize=7)
+            a2.annotate(f"{'≥ ' if lb else ''}{duct:.2f}", (duct, y), xytext=(3, 0), ha="left", **label)
     a1.axvline(0.0, color="k", lw=0.8)
     a1.set_yticks(ys, [describe(r["name"]) for r in runs], fontsize=7)
     a1.set_xlabel(f"peak stress over urm ({urm['peak_stress_MPa']:.3f} MPa), %")
