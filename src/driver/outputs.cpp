@@ -206,6 +206,25 @@ void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {
 }
 
 namespace {
+/// The wall's layout statistics (generate/layout_stats.hpp) and the stone–mortar contacts per
+/// stone particle, a particle-level measure of the same stone–mortar interface.
+void layout_keys(JsonObject& j, const World& w) {
+  const LayoutStats& L = w.stats.layout;
+  auto& o = j.object("layout");
+  o.set("kind", w.cs.specimen.stones_file.empty()
+                    ? (w.cs.specimen.layout == StoneLayout::Blocky ? "blocky" : "rubble") : "file");
+  o.set("stones", L.stones).set("through_stones", L.through).set("small_stones", L.small);
+  o.set("size_mean_m", L.size_mean).set("size_cv", L.size_cv).set("aspect_mean", L.aspect_mean);
+  o.set("orientation_spread_deg", L.orientation_spread_deg);
+  o.set("joint_horizontal_fraction", L.joint_horizontal_fraction).set("joint_vertical_fraction", L.joint_vertical_fraction);
+  o.set("joint_mean_inclination_deg", L.joint_mean_inclination_deg);
+  o.set("interface_per_stone_area_per_m", L.interface_per_area).set("roundness_mean", L.roundness_mean);
+  o.set("min_trace_horizontal", L.trace_horizontal).set("min_trace_vertical", L.trace_vertical);
+  const std::size_t ms = w.stats.contacts_by_type[static_cast<int>(ContactType::MS)];
+  o.set("ms_contacts_per_stone_particle",
+        w.stats.stone_particles > 0 ? static_cast<double>(ms) / static_cast<double>(w.stats.stone_particles) : 0.0);
+}
+
 void model_keys(JsonObject& j, World& w) {
   j.object("particles").set("stone", w.stats.stone_particles).set("mortar", w.stats.mortar_particles);
   auto& c = j.object("contacts");
@@ -214,6 +233,7 @@ void model_keys(JsonObject& j, World& w) {
     if (t == ContactType::Plate && w.stats.contacts_by_type[k] == 0) continue;
     c.set(contact_type_name(t), w.stats.contacts_by_type[k]);
   }
+  if (w.cs.specimen.kind == SpecimenKind::Wall) layout_keys(j, w);
 }
 
 /// Which build wrote the summary: the version and the source commit (core/build_info.hpp).

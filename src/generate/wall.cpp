@@ -2,8 +2,44 @@
 //
 // Stone generation (generate_stones). The section is the wall's cross-section: x (width W)
 // runs through the wall thickness, y (height H) up. Rubble walls of this kind are two leaves
-// of roughly one stone each across, tied by through-stones; the layout follows that build:
-//  1. Through-stones: for each height h of specimen.through_stone_heights_rel, a band of
+// of roughly one stone each across, tied by a few through-stones. Two layouts
+// (specimen.layout): "rubble", the default, and "blocky", the compact blocks of earlier
+// versions (kept bit for bit, so that old results can be reproduced).
+//
+// Rubble (rubble_protos). What makes rubble masonry, in the terms of masonry quality surveys
+// (e.g. Borri et al.'s Masonry Quality Index: stone shape, size, staggering of vertical
+// joints, horizontality of bed joints, through-stones): irregular stones of varied size with
+// small wedge and infill stones between them, inclined and staggered joints with no
+// continuous bed joint, a leaf joint between the two leaves, and through-stones that cross
+// much of the thickness but are single stones.
+//  R1. Through-stones: for each height of specimen.through_stone_heights_rel, one convex,
+//      slightly irregular hexagon of length through_stone_span × W (± 10 %) at a random
+//      position across the width (so it always crosses the middle), height kThroughHeight
+//      × d̄ (1 ± spread), beds inclined by ≤ kBedSlope, tapered ends. In this plane section
+//      a stone spans the whole out-of-plane thickness t (the wall length): one that reached
+//      both faces would tie the faces along the whole wall, so the default span (0.6) keeps
+//      it off one face.
+//  R2. Two leaves split by one straight line near x = W/2 (offset ≤ kLeafJitter W at either
+//      end) from the base to the top, and optionally a core strip of core_width_rel × W
+//      between them.
+//  R3. Each zone: round(φ A_free / E[πD²/4]) stones (A_free: its area outside the
+//      through-stones), sizes D = d̄ (1 ± spread) or, with probability small_stone_fraction
+//      (always in the core), the wedge size small_stone_size_rel × d̄ (1 ± spread) — wedge
+//      stones too small for the particles to resolve (below twice the thinnest stone, see
+//      below) are not drawn. Seeds are random (hard core: no two closer than kHardCore ×
+//      their mean size) outside the through-stones; relaxation Lloyd steps (default 0:
+//      un-relaxed, irregular cells), then the capacity-constrained weights of step 3 give
+//      each cell its drawn size. The diagram is computed in a frame stretched vertically by
+//      stone_aspect (y' = a y) and mapped back: stones are a times wider than tall on
+//      average, each inclined by its random neighbourhood.
+//  R4. Every cell minus the through-stones, in convex pieces (subtract_convex: the ends of a
+//      through-stone are continued by head joints, its beds are not drawn on past its
+//      ends); a piece thinner than max(½ wedge size, 3 r_max + g_min) is left as mortar.
+//  Then steps 4–5 below, as for the blocky layout. layout_stats.hpp measures the result
+//  (summary.json "layout").
+//
+// Blocky (blocky_protos), steps 1–3:
+//  1. Through-stones: for each h of specimen.through_stone_heights_rel, a band of
 //     height ≈ kThroughHeight × stone size centred near h H, spanning the whole width, its
 //     bed lines slightly inclined (random slope ≤ kBedSlope). Each band is one stone.
 //  2. The zones between the bands (and the platens) are split into two leaves by a line near
@@ -18,6 +54,7 @@
 //     adjusted (a damped diagonal Newton step, dA_i/dw_i = Σ_j L_ij / (2 d_ij)) until every
 //     cell has its target area. The cells are convex and tile the leaf; CGAL's regular
 //     triangulation gives the neighbours (stones_cgal.cpp).
+// Both layouts:
 //  4. Each cell becomes a stone: every edge is moved inwards by half a mortar joint,
 //     g_min/2 + λ u_e (u_e uniform in [0, 1) per edge; an edge on the domain boundary keeps a
 //     whole joint g_min + λ u_e of mortar cover: bedding mortar on the platens, pointing on
@@ -69,6 +106,7 @@ constexpr double kLeafJitter = 0.06;     // max offset of the leaf joint from W/
 constexpr int kLloydIterations = 25;
 constexpr int kWeightIterations = 80;
 constexpr double kSeedJitter = 0.30;     // seed jitter after Lloyd / √(cell area)
+constexpr double kHardCore = 0.5;        // rubble: least seed distance / mean size of the pair
 constexpr double kChamferMin = 0.10, kChamferMax = 0.42;  // chamfer / shorter adjacent edge
 constexpr double kOutlineSpacing = 0.3;  // spacing of outline points / d̄
 constexpr double kRoughness = 1.0;       // inward jitter of outline points / λ ...
@@ -193,33 +231,17 @@ std::vector<V2> shape(const Proto& P, double lambda, const Layout& L) {
   return dedupe(out, 1e-7 * L.dbar);
 }
 
-/// Step 3: capacity-constrained power diagram of one leaf zone.
-void tessellate_leaf(const std::vector<V2>& zone, int n, double spread, const Layout& L,
-                     std::mt19937_64& g, std::vector<Proto>& protos) {
-  const double A = stones::signed_area(zone);
-  if (A <= 0 || n < 1) return;
-  std::vector<double> target(n);
-  double sum = 0;
-  for (int i = 0; i < n; ++i) {
-    const double d = L.dbar * (1 + spread * sym(g));
-    target[i] = d * d, sum += d * d;
-  }
-  for (double& t : target) t *= A / sum;
-  double x0 = zone[0].x, x1 = x0, y0 = zone[0].y, y1 = y0;
-  for (const V2& v : zone) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x), y0 = std::min(y0, v.y), y1 = std::max(y1, v.y);
-  std::vector<V2> seed(n);
-  for (int i = 0; i < n; ++i) {
-    for (int tries = 0;; ++tries) {
-      const V2 p{x0 + (x1 - x0) * u01(g), y0 + (y1 - y0) * u01(g)};
-      if (stones::inside(zone, p) || tries > 1000) {
-        seed[i] = p;
-        break;
-      }
-    }
-  }
+/// Step 3's iteration: a capacity-constrained power diagram of the seeds SEED in the convex
+/// ZONE, whose cells reach the areas TARGET (Σ = zone area). The first LLOYD iterations also
+/// move every seed to its cell's centroid; JITTER (if set) moves the seeds once, after the
+/// last Lloyd move. Returns the final cells (seed order).
+template <class Jitter>
+std::vector<stones::Cell> capacity_cells(const std::vector<V2>& zone, std::vector<V2>& seed,
+                                         const std::vector<double>& target, int lloyd, Jitter&& jitter) {
+  const int n = static_cast<int>(seed.size());
   std::vector<double> w(n, 0.0);
   std::vector<stones::Cell> cells;
-  for (int it = 0; it < kLloydIterations + kWeightIterations; ++it) {
+  for (int it = 0; it < lloyd + kWeightIterations; ++it) {
     cells = stones::power_cells(seed, w, zone);
     double worst = 0;
     std::vector<double> dw(n, 0.0);
@@ -241,21 +263,54 @@ void tessellate_leaf(const std::vector<V2>& zone, int n, double spread, const La
       }
       if (gain > 0) dw[i] = 0.7 * (target[i] - a) / gain;
     }
-    if (it >= kLloydIterations && worst < 1e-4) break;
+    if (it >= lloyd && worst < 1e-4) break;
     for (int i = 0; i < n; ++i) w[i] += dw[i];
-    if (it < kLloydIterations) {
+    if (it < lloyd) {
       for (int i = 0; i < n; ++i)
         if (cells[i].v.size() >= 3) seed[i] = stones::centroid(cells[i].v);
     }
-    if (it == kLloydIterations - 1) {
-      for (int i = 0; i < n; ++i) {
-        const double j = kSeedJitter * std::sqrt(target[i]);
-        const V2 p = seed[i] + V2{j * sym(g), j * sym(g)};
-        if (stones::inside(zone, p)) seed[i] = p;
+    if (it == lloyd - 1) jitter(seed);
+  }
+  return stones::power_cells(seed, w, zone);
+}
+
+/// Bounding box of a polygon: {x0, y0}, {x1, y1}.
+std::pair<V2, V2> bbox(const std::vector<V2>& p) {
+  V2 lo = p[0], hi = p[0];
+  for (const V2& v : p) lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)}, hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  return {lo, hi};
+}
+
+/// Step 3: capacity-constrained power diagram of one leaf zone.
+void tessellate_leaf(const std::vector<V2>& zone, int n, double spread, const Layout& L,
+                     std::mt19937_64& g, std::vector<Proto>& protos) {
+  const double A = stones::signed_area(zone);
+  if (A <= 0 || n < 1) return;
+  std::vector<double> target(n);
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double d = L.dbar * (1 + spread * sym(g));
+    target[i] = d * d, sum += d * d;
+  }
+  for (double& t : target) t *= A / sum;
+  const auto [lo, hi] = bbox(zone);
+  std::vector<V2> seed(n);
+  for (int i = 0; i < n; ++i) {
+    for (int tries = 0;; ++tries) {
+      const V2 p{lo.x + (hi.x - lo.x) * u01(g), lo.y + (hi.y - lo.y) * u01(g)};
+      if (stones::inside(zone, p) || tries > 1000) {
+        seed[i] = p;
+        break;
       }
     }
   }
-  cells = stones::power_cells(seed, w, zone);
+  const auto cells = capacity_cells(zone, seed, target, kLloydIterations, [&](std::vector<V2>& sd) {
+    for (int i = 0; i < n; ++i) {
+      const double j = kSeedJitter * std::sqrt(target[i]);
+      const V2 p = sd[i] + V2{j * sym(g), j * sym(g)};
+      if (stones::inside(zone, p)) sd[i] = p;
+    }
+  });
   for (int i = 0; i < n; ++i) {
     std::vector<V2> v = dedupe(cells[i].v, 1e-7 * L.dbar);
     if (v.size() < 3) continue;
@@ -267,21 +322,11 @@ std::vector<V2> quad(const Bed& lo, const Bed& hi, double W) {
   return {{0, lo.y0}, {W, lo.y1}, {W, hi.y1}, {0, hi.y0}};
 }
 
-}  // namespace
-
-double wall_min_joint(const Case& cs) {
-  return 3 * (cs.specimen.mortar_radius_min + cs.specimen.mortar_radius_max);
-}
-
-std::vector<Stone> generate_stones(const Case& cs) {
+/// Blocky layout (header, steps 1–3): full-width through-stone bands, two leaves per zone,
+/// each leaf a Lloyd-relaxed capacity-constrained power diagram.
+std::vector<Proto> blocky_protos(const Case& cs, const Layout& L, const std::string& where, std::mt19937_64& g) {
   const SpecimenSection& s = cs.specimen;
-  const Layout L{s.width, s.height, s.stone_size_mean, wall_min_joint(cs)};
   const double phi = s.stone_area_fraction, spread = s.stone_size_spread;
-  const std::string where = cs.source_file.empty() ? std::string("case") : cs.source_file;
-  if (L.dbar < 4 * L.gmin)
-    throw InputError(fmt::format("{}: specimen.stone_size_mean = {} m is below 4 minimum mortar joints "
-                                 "(4 × {} m = 3 mean mortar diameters each)", where, L.dbar, L.gmin));
-  std::mt19937_64 g(mix(cs.run.seed, kSaltStones));
 
   // 1. Through-stone bands, bottom to top.
   std::vector<double> hs = s.through_stone_heights_rel;
@@ -349,6 +394,209 @@ std::vector<Stone> generate_stones(const Case& cs) {
   }
   // 3. Each leaf: a capacity-constrained power diagram.
   for (std::size_t z = 0; z < leaves.size(); ++z) tessellate_leaf(leaves[z], count[z], spread, L, g, protos);
+  return protos;
+}
+
+/// Width of a convex polygon: the least, over its edges, of the farthest vertex from the
+/// edge's line (rotating calipers: the minimum width is attained on an edge direction).
+double min_width(const std::vector<V2>& p) {
+  double w = 1e300;
+  for (std::size_t k = 0, m = p.size(); k < m; ++k) {
+    const V2 a = p[k], b = p[(k + 1) % m];
+    const double len = norm(b - a);
+    if (len <= 0) continue;
+    double far = 0;
+    for (const V2& v : p) far = std::max(far, std::abs(cross(b - a, v - a)) / len);
+    w = std::min(w, far);
+  }
+  return w;
+}
+
+/// Convex P ∩ convex Q (both counter-clockwise).
+std::vector<V2> clip_convex(std::vector<V2> p, const std::vector<V2>& q) {
+  for (std::size_t k = 0, m = q.size(); k < m && p.size() >= 3; ++k) {
+    const V2 a = q[k], b = q[(k + 1) % m];
+    const double len = norm(b - a);
+    if (len <= 0) continue;
+    const V2 n{(b.y - a.y) / len, -(b.x - a.x) / len};  // outward
+    p = clip_half(p, n, dot(n, a));
+  }
+  return p.size() >= 3 ? p : std::vector<V2>{};
+}
+
+/// Convex pieces whose union is C \ P (C, P convex, counter-clockwise): C is cut along each
+/// edge line of P in turn, the steep edges (P's ends) before the flat ones (its beds), so a
+/// cell beside an end of P is split by a head joint continuing that end, and P's bed lines are
+/// not drawn on past P's ends (which would make a straight bed joint across the wall). C is
+/// returned whole when it does not overlap P.
+std::vector<std::vector<V2>> subtract_convex(const std::vector<V2>& c, const std::vector<V2>& p, double eps_area) {
+  const std::vector<V2> common = clip_convex(c, p);
+  if (common.empty() || stones::signed_area(common) <= eps_area) return {c};
+  const std::size_t m = p.size();
+  std::vector<V2> n(m);
+  std::vector<double> off(m);
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < m; ++k) {
+    const V2 a = p[k], b = p[(k + 1) % m];
+    const double len = norm(b - a);
+    if (len <= 0) continue;
+    n[k] = V2{(b.y - a.y) / len, -(b.x - a.x) / len};
+    off[k] = dot(n[k], a);
+    order.push_back(k);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t i, std::size_t j) { return std::abs(n[i].y) < std::abs(n[j].y); });
+  std::vector<std::vector<V2>> out;
+  std::vector<V2> rest = c;
+  for (std::size_t k : order) {
+    if (rest.size() < 3) break;
+    std::vector<V2> piece = clip_half(rest, -1.0 * n[k], -off[k]);  // outer side of edge k
+    if (piece.size() >= 3 && stones::signed_area(piece) > eps_area) out.push_back(std::move(piece));
+    rest = clip_half(rest, n[k], off[k]);
+  }
+  return out;
+}
+
+/// Rubble layout (header, steps R1–R4).
+std::vector<Proto> rubble_protos(const Case& cs, const Layout& L, const std::string& where, std::mt19937_64& g) {
+  const SpecimenSection& s = cs.specimen;
+  const double W = L.W, H = L.H, d = L.dbar, spread = s.stone_size_spread, asp = s.stone_aspect;
+  const double eps_area = 1e-10 * d * d;
+  // R1. Through-stones: convex, slightly irregular hexagons of length span × W crossing the
+  // leaf joint, at a random position across the width, beds inclined by ≤ kBedSlope.
+  std::vector<double> hs = s.through_stone_heights_rel;
+  std::sort(hs.begin(), hs.end());
+  std::vector<std::vector<V2>> through;
+  double below = 0;  // top of the previous through-stone (or the bottom platen)
+  for (std::size_t k = 0; k < hs.size(); ++k) {
+    const double room = W - 2 * L.gmin;
+    const double len = std::min(room, s.through_stone_span * W * (1 + 0.1 * sym(g)));
+    const double th = kThroughHeight * d * (1 + spread * sym(g));
+    const double yc = hs[k] * H + 0.05 * d * sym(g);
+    const double x0 = L.gmin + (room - len) * u01(g), x1 = x0 + len, xm = 0.5 * (x0 + x1);
+    const double slo = kBedSlope * sym(g), shi = kBedSlope * sym(g);
+    auto ylo = [&](double x) { return yc - 0.5 * th + slo * (x - xm); };
+    auto yhi = [&](double x) { return yc + 0.5 * th + shi * (x - xm); };
+    const double tl = 0.3 * th * u01(g), tr = 0.3 * th * u01(g);  // end tapers
+    const double el = 0.2 * th * sym(g), er = 0.2 * th * sym(g);  // end tip heights
+    std::vector<V2> P{{x0 + tl, ylo(x0 + tl)}, {x1 - tr, ylo(x1 - tr)}, {x1, yc + er + slo * (x1 - xm)},
+                      {x1 - tr, yhi(x1 - tr)}, {x0 + tl, yhi(x0 + tl)}, {x0, yc + el + slo * (x0 - xm)}};
+    P = dedupe(P, 1e-9 * d);
+    double ymin = 1e300, ymax = -1e300;
+    for (const V2& v : P) ymin = std::min(ymin, v.y), ymax = std::max(ymax, v.y);
+    if (ymin - below < 2 * L.gmin || (k + 1 == hs.size() && H - ymax < 2 * L.gmin))
+      throw InputError(fmt::format(
+          "{}: specimen.through_stone_heights_rel: through-stones too close to each other or to "
+          "the platens (through-stone {} spans y = {:.4f}–{:.4f} m; stone size {} m)",
+          where, k + 1, ymin, ymax, d));
+    below = ymax;
+    through.push_back(std::move(P));
+  }
+  // R2. Regions: two leaves split by a line near x = W/2 from the base to the top (random
+  // offset ≤ kLeafJitter W at either end), and optionally a core strip between them.
+  const double xb = 0.5 * W + kLeafJitter * W * sym(g), xt = 0.5 * W + kLeafJitter * W * sym(g);
+  const std::vector<V2> rect{{0, 0}, {W, 0}, {W, H}, {0, H}};
+  const V2 dir{xt - xb, H};
+  const V2 nr = (1.0 / norm(dir)) * V2{dir.y, -dir.x};  // unit, pointing to the right
+  const double c0 = dot(nr, V2{xb, 0}), half_core = 0.5 * s.core_width_rel * W;
+  struct Zone {
+    std::vector<V2> poly;
+    bool core;
+  };
+  std::vector<Zone> zones;
+  zones.push_back({dedupe(clip_half(rect, nr, c0 - half_core), 1e-9), false});  // left leaf
+  if (half_core > 0) {
+    zones.push_back({dedupe(clip_half(clip_half(rect, nr, c0 + half_core), -1.0 * nr, -(c0 - half_core)), 1e-9), true});
+  }
+  zones.push_back({dedupe(clip_half(rect, -1.0 * nr, -(c0 + half_core)), 1e-9), false});  // right leaf
+  // R3. Seeds and sizes per zone. A zone holds round(φ A_free / E[πD²/4]) stones, A_free
+  // its area outside the through-stones; sizes D = d̄ (1 ± spread), or with probability
+  // small_stone_fraction (always in the core) the wedge/infill size small_stone_size_rel d̄
+  // (1 ± spread). The tessellation is computed in a frame stretched vertically by the aspect
+  // (y' = a y), where cells are compact, and mapped back: stones a times wider than tall on
+  // average, each oriented by its random neighbourhood. Seeds are random (a hard-core
+  // process: no two closer than kHardCore × their mean size, so no sliver cells), not
+  // inside a through-stone; specimen.relaxation Lloyd steps make them more regular.
+  const double m2 = 1 + spread * spread / 3;  // E[(1 + spread u)²], u uniform in [−1, 1]
+  const double ds = s.small_stone_size_rel * d;
+  // The thinnest stone the particles resolve: one and a half particle diameters across plus
+  // the joint cut from it. Wedge stones below twice that are not drawn (their share goes to
+  // the larger stones): a coarse model cannot hold them.
+  const double w_part = 3 * s.stone_radius_max + L.gmin;
+  const bool wedges = ds >= 2 * w_part;
+  const double w_min = std::max(0.5 * ds, w_part);
+  std::vector<Proto> protos;
+  for (auto& P : through) protos.push_back({P, true, 0});
+  for (const Zone& z : zones) {
+    if (z.poly.size() < 3) continue;
+    double free_area = stones::signed_area(z.poly);
+    for (const auto& P : through) {
+      const auto c = clip_convex(z.poly, P);
+      if (!c.empty()) free_area -= stones::signed_area(c);
+    }
+    const double f = z.core ? 1.0 : (wedges ? s.small_stone_fraction : 0.0);
+    const double mean_area = 0.25 * kPi * m2 * ((1 - f) * d * d + f * ds * ds);
+    const int n = std::max(1, static_cast<int>(std::lround(s.stone_area_fraction * free_area / mean_area)));
+    std::vector<V2> zs(z.poly.size());  // stretched zone
+    for (std::size_t i = 0; i < zs.size(); ++i) zs[i] = {z.poly[i].x, asp * z.poly[i].y};
+    const auto [lo, hi] = bbox(zs);
+    std::vector<V2> seed;
+    std::vector<double> size;
+    for (int i = 0; i < n; ++i) {
+      const bool small = z.core || u01(g) < f;
+      const double D = (small ? ds : d) * (1 + spread * sym(g));
+      double hard = kHardCore;
+      for (int tries = 0;; ++tries) {
+        if (tries > 0 && tries % 200 == 0) hard *= 0.8;  // crowded: relax the hard core
+        const V2 p{lo.x + (hi.x - lo.x) * u01(g), lo.y + (hi.y - lo.y) * u01(g)};
+        if (!stones::inside(zs, p)) continue;
+        const V2 q{p.x, p.y / asp};
+        bool ok = true;
+        for (const auto& P : through) ok = ok && !stones::inside(P, q);
+        for (std::size_t j = 0; ok && j < seed.size(); ++j)
+          ok = norm(p - seed[j]) >= hard * 0.5 * (D + size[j]) * std::sqrt(asp);
+        if (ok || tries > 5000) {
+          seed.push_back(p), size.push_back(D);
+          break;
+        }
+      }
+    }
+    std::vector<double> target(n);
+    double sum = 0;
+    for (int i = 0; i < n; ++i) sum += (target[i] = size[i] * size[i]);
+    const double As = stones::signed_area(zs);
+    for (double& t : target) t *= As / sum;
+    const auto cells = capacity_cells(zs, seed, target, s.relaxation, [](std::vector<V2>&) {});
+    // R4. Back to the wall's frame; every cell minus the through-stones, in convex pieces.
+    for (const auto& C : cells) {
+      if (C.v.size() < 3) continue;
+      std::vector<V2> v(C.v.size());
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = {C.v[i].x, C.v[i].y / asp};
+      std::vector<std::vector<V2>> pieces{dedupe(v, 1e-7 * d)};
+      for (const auto& P : through) {
+        std::vector<std::vector<V2>> next;
+        for (const auto& pc : pieces)
+          for (auto& q : subtract_convex(pc, P, eps_area)) next.push_back(std::move(q));
+        pieces = std::move(next);
+      }
+      for (auto& pc : pieces) {
+        pc = dedupe(pc, 1e-7 * d);
+        // A sliver (a cell squeezed by the leaf joint or a through-stone) is left as mortar:
+        // no rubble stone is thinner than half a wedge stone, and a stone must hold about one
+        // and a half particle diameters across once its joints are cut (g_min).
+        if (pc.size() >= 3 && stones::signed_area(pc) > eps_area && min_width(pc) >= w_min)
+          protos.push_back({std::move(pc), false, 0});
+      }
+    }
+  }
+  return protos;
+}
+
+/// Steps 4–5 of the header, shared by both layouts: each proto cell shaped into a stone at
+/// the joint scale λ found by bisection for the target stone area fraction.
+std::vector<Stone> fit_joint_scale(std::vector<Proto>& protos, const Case& cs, const Layout& L) {
+  const SpecimenSection& s = cs.specimen;
+  const double phi = s.stone_area_fraction;
   for (std::size_t i = 0; i < protos.size(); ++i) protos[i].shape_seed = mix(mix(cs.run.seed, kSaltShapes), i);
 
   // 5. Joint scale λ for the target area fraction (bisection; fraction decreases with λ).
@@ -375,6 +623,25 @@ std::vector<Stone> generate_stones(const Case& cs) {
   }
   // The larger λ of the bracket: the fraction is at most a hair below the target.
   return build(hi);
+}
+
+}  // namespace
+
+double wall_min_joint(const Case& cs) {
+  return 3 * (cs.specimen.mortar_radius_min + cs.specimen.mortar_radius_max);
+}
+
+std::vector<Stone> generate_stones(const Case& cs) {
+  const SpecimenSection& s = cs.specimen;
+  const Layout L{s.width, s.height, s.stone_size_mean, wall_min_joint(cs)};
+  const std::string where = cs.source_file.empty() ? std::string("case") : cs.source_file;
+  if (L.dbar < 4 * L.gmin)
+    throw InputError(fmt::format("{}: specimen.stone_size_mean = {} m is below 4 minimum mortar joints "
+                                 "(4 × {} m = 3 mean mortar diameters each)", where, L.dbar, L.gmin));
+  std::mt19937_64 g(mix(cs.run.seed, kSaltStones));
+  std::vector<Proto> protos =
+      s.layout == StoneLayout::Blocky ? blocky_protos(cs, L, where, g) : rubble_protos(cs, L, where, g);
+  return fit_joint_scale(protos, cs, L);
 }
 
 WallParticles generate_wall_particles(const Case& cs) {

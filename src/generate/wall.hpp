@@ -1,13 +1,9 @@
 // Rubble-stone wall specimens (MODEL.md §3.1 steps 1–2, CASES.md §1): the stones, generated
 // or read from a polygon file, and the particles packed into the stones and the mortar.
 //
-// Generated stones (specimen.stones_file empty), method in wall.cpp:
-//   through-stone bands at specimen.through_stone_heights_rel × H spanning the full width →
-//   the zones between them split into two leaves (x ≈ W/2) → each leaf zone tessellated by a
-//   capacity-constrained power diagram (CGAL regular triangulation, stones_cgal.cpp) whose
-//   cell areas follow the drawn stone sizes → each cell inset by half a mortar joint and made
-//   irregular (chamfered, rounded corners, inward-jittered outline) → the joint scale is
-//   solved so that the stone area fraction equals specimen.stone_area_fraction.
+// Generated stones (specimen.stones_file empty): specimen.layout "rubble" (irregular stones,
+// wedges, discrete through-stones crossing part of the width) or "blocky" (relaxed blocks
+// between full-width through-stone bands); the method is in wall.cpp's header.
 // Read stones (specimen.stones_file): the CSV polygon format documented in stone_file.cpp.
 #pragma once
 #include <string>
@@ -21,7 +17,7 @@ namespace pm2d {
 
 struct Stone {
   std::vector<V2> polygon;  ///< simple, counter-clockwise, metres, not closed (last ≠ first)
-  bool through = false;     ///< crosses the whole wall width (ties the two leaves)
+  bool through = false;     ///< a through-stone (ties the two leaves)
 };
 
 /// Irregular rubble stones from the specimen.* keys; deterministic from run.seed.

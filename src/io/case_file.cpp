@@ -141,6 +141,13 @@ const std::vector<Desc>& keys() {
       PM2D_KEY(specimen.stone_size_spread, kFraction, "relative spread of stone size"),
       PM2D_KEY(specimen.through_stone_heights_rel, kOpenUnit,
                "heights of through-stones, relative to H"),
+      PM2D_ENUM(specimen.layout, "generated stones: irregular rubble, or compact Lloyd-relaxed blocks with full-width through-stone bands", "rubble", "blocky"),
+      PM2D_KEY(specimen.relaxation, between(0, 100), "rubble: Lloyd iterations of the stone seeds (0: un-relaxed, irregular)"),
+      PM2D_KEY(specimen.stone_aspect, between(1, 4), "rubble: horizontal elongation of the stones (tessellation stretch)"),
+      PM2D_KEY(specimen.small_stone_fraction, kFraction, "rubble: fraction of wedge and infill stones, by number"),
+      PM2D_KEY(specimen.small_stone_size_rel, kOpenUnit, "rubble: wedge/infill stone size / stone_size_mean"),
+      PM2D_KEY(specimen.through_stone_span, between(0.2, 1), "rubble: fraction of the width W a through-stone crosses"),
+      PM2D_KEY(specimen.core_width_rel, between(0, 0.5), "rubble: width of a core of small stones between the leaves / W; 0: none"),
 
       PM2D_ENUM(materials.law, "contact law", "elastic", "softening"),
       PM2D_ENUM(materials.platen_law, "platen contacts", "cohesive", "frictional"),

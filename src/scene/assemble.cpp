@@ -139,7 +139,9 @@ World assemble(const Case& cs) {
     w.stats.stone_particles = wp.stone_particles;
     w.stats.mortar_particles = wp.mortar_particles;
     w.stones.reserve(wp.stones.size());
-    for (const Stone& st : wp.stones) w.stones.push_back(st.polygon);
+    std::vector<bool> through;
+    for (const Stone& st : wp.stones) w.stones.push_back(st.polygon), through.push_back(st.through);
+    w.stats.layout = layout_statistics(w.stones, through, s.width, s.height);
   }
   const std::vector<Index> order = morton_order(discs.x, discs.y);
   for (Index k : order) w.P.add(discs.x[k], discs.y[k], discs.r[k], mat[k], stone[k]);

@@ -35,6 +35,9 @@ enum class MassMode : std::uint8_t { DensityScaling, Real };
 enum class LoadingMode : std::uint8_t { Constant, Adaptive };
 enum class SpecimenKind : std::uint8_t { Rectangle, Wall };
 enum class PlatenLaw : std::uint8_t { Cohesive, Frictional };
+/// Generated stone layout: irregular rubble (default) or the compact, Lloyd-relaxed blocks
+/// with full-width through-stone bands that earlier versions generated (src/generate/wall.cpp).
+enum class StoneLayout : std::uint8_t { Rubble, Blocky };
 
 struct RunSection {
   std::uint64_t seed = 1;
@@ -56,6 +59,14 @@ struct SpecimenSection {
   double stone_size_mean = 0.167;      ///< m
   double stone_size_spread = 0.3;      ///< relative
   std::vector<double> through_stone_heights_rel = {1.0 / 3.0, 2.0 / 3.0};
+  StoneLayout layout = StoneLayout::Rubble;
+  // Rubble layout only (wall.cpp explains each; blocky ignores them).
+  int relaxation = 0;                  ///< Lloyd iterations of the seeds (0: un-relaxed)
+  double stone_aspect = 1.5;           ///< horizontal stretch of the tessellation (≥ 1)
+  double small_stone_fraction = 0.3;   ///< wedge / infill stones, fraction by number
+  double small_stone_size_rel = 0.4;   ///< their mean size / stone_size_mean
+  double through_stone_span = 0.6;     ///< fraction of the width W a through-stone crosses
+  double core_width_rel = 0.0;         ///< core of small stones between the leaves, / W; 0: none
 };
 
 struct MaterialsSection {

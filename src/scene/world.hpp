@@ -12,6 +12,7 @@
 #include "core/copyable_ptr.hpp"
 #include "frame/frame_module.hpp"
 #include "generate/laguerre.hpp"
+#include "generate/layout_stats.hpp"
 #include "particles/particle_store.hpp"
 #include "scene/case.hpp"
 
@@ -28,6 +29,7 @@ struct AssemblyStats {
   int colours = 0;
   Index overflow = 0;
   std::size_t stone_particles = 0, mortar_particles = 0;
+  LayoutStats layout;  ///< wall specimens: geometry of the stones (generate/layout_stats.hpp)
 };
 
 struct World {

@@ -15,6 +15,7 @@
 #include "generate/laguerre.hpp"
 #include "generate/stones.hpp"
 #include "generate/wall.hpp"
+#include "scene/assemble.hpp"
 #include "support.hpp"
 
 using namespace pm2d;
@@ -181,4 +182,29 @@ TEST(WallGeneration, LaguerreContactsOfAllTypes) {
       EXPECT_EQ(w.stone[e.a], w.stone[e.b]) << "particles " << e.a << ", " << e.b;
     }
   }
+}
+
+TEST(WallGeneration, BlockyLayoutReproducesItsAssemblyBitForBit) {
+  // The blocky layout (specimen.layout = "blocky", the generator of pm2d ≤ 0.1 before the
+  // rubble layout) must give the same assembly as before the rubble layout was added: the
+  // state hash of the assembled quick wall, pinned from that version's `pm2d generate`.
+  Case cs = quick();
+  ASSERT_EQ(cs.specimen.layout, StoneLayout::Blocky);
+  World w = assemble(cs);
+  EXPECT_EQ(state_hash(w), "d049fe93c9507fe9");
+}
+
+TEST(WallGeneration, RubbleQuickStudyWallParticles) {
+  // The quick study's wall (cases/walls/quick.toml over urm.toml) with the rubble layout.
+  Case cs = load_case(pm2d::testing::case_path("walls/urm.toml"));
+  cs.specimen.stone_radius_min = 9.0e-3, cs.specimen.stone_radius_max = 15.0e-3;
+  cs.specimen.mortar_radius_min = 2.2e-3, cs.specimen.mortar_radius_max = 3.6e-3;
+  cs.specimen.stone_area_fraction = 0.60;
+  ASSERT_EQ(cs.specimen.layout, StoneLayout::Rubble);
+  const WallParticles w = generate_wall_particles(cs);
+  expect_valid_particles(cs, w);
+  EXPECT_GE(w.min_joint, wall_min_joint(cs) * (1 - 1e-9));
+  World a = assemble(cs);
+  EXPECT_GT(a.stats.layout.trace_vertical, 1.0);
+  EXPECT_EQ(a.stats.layout.stones, w.stones.size());
 }

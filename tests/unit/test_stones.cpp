@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "generate/layout_stats.hpp"
 #include "generate/stones.hpp"
 #include "generate/wall.hpp"
 #include "support.hpp"
@@ -20,6 +21,11 @@ namespace {
 
 Case quick() { return load_case(pm2d::testing::case_path("quick/wall-quick.toml")); }
 Case urm() { return load_case(pm2d::testing::case_path("walls/urm.toml")); }
+/// The same cases with the blocky layout (full-width through-stone bands, relaxed leaves).
+Case blocky(Case cs) {
+  cs.specimen.layout = StoneLayout::Blocky;
+  return cs;
+}
 
 double total_area(const std::vector<Stone>& st) {
   double a = 0;
@@ -49,8 +55,8 @@ void expect_valid_layout(const Case& cs, const std::vector<Stone>& st) {
   }
 }
 
-/// Through-stones: one per height, spanning the width, centred near h H; the others lie in
-/// one leaf each.
+/// Blocky layout: through-stones one per height, spanning the width, centred near h H; the
+/// others lie in one leaf each.
 void expect_leaves_and_through(const Case& cs, const std::vector<Stone>& st) {
   const double W = cs.specimen.width, H = cs.specimen.height, d = cs.specimen.stone_size_mean;
   const double g = wall_min_joint(cs);
@@ -136,7 +142,7 @@ TEST(StoneGeometry, SimpleAndOverlap) {
 }
 
 TEST(GeneratedStones, FullWallLayout) {
-  const Case cs = urm();
+  const Case cs = blocky(urm());
   const auto st = generate_stones(cs);
   const double A = cs.specimen.width * cs.specimen.height;
   EXPECT_NEAR(total_area(st) / A, cs.specimen.stone_area_fraction, 2e-3);
@@ -151,7 +157,7 @@ TEST(GeneratedStones, FullWallLayout) {
 }
 
 TEST(GeneratedStones, QuickWallLayout) {
-  const Case cs = quick();
+  const Case cs = blocky(quick());
   const auto st = generate_stones(cs);
   EXPECT_NEAR(total_area(st) / (cs.specimen.width * cs.specimen.height), cs.specimen.stone_area_fraction, 2e-3);
   expect_valid_layout(cs, st);
@@ -160,7 +166,7 @@ TEST(GeneratedStones, QuickWallLayout) {
 
 TEST(GeneratedStones, OtherSeedsAndFractions) {
   for (std::uint64_t seed : {2u, 3u, 17u}) {
-    Case cs = urm();
+    Case cs = blocky(urm());
     cs.run.seed = seed;
     const auto st = generate_stones(cs);
     EXPECT_NEAR(total_area(st) / 0.48, 0.75, 2e-3) << "seed " << seed;
@@ -208,6 +214,153 @@ TEST(GeneratedStones, NoThroughStones) {
   const auto st = generate_stones(cs);
   for (const Stone& s : st) EXPECT_FALSE(s.through);
   expect_valid_layout(cs, st);
+}
+
+/// Rubble layout: each through-stone is one discrete stone near its height, crossing the
+/// leaf joint (within kLeafJitter = 6 % of W/2 of the middle) over about span × W, so with a
+/// span below 0.8 it cannot reach both faces; every other stone lies in one leaf.
+void expect_rubble_through(const Case& cs, const std::vector<Stone>& st) {
+  const double W = cs.specimen.width, H = cs.specimen.height, d = cs.specimen.stone_size_mean;
+  const double g = wall_min_joint(cs), span = cs.specimen.through_stone_span;
+  std::vector<double> through_y;
+  int left = 0, right = 0;
+  for (const Stone& s : st) {
+    double x0 = 1e9, x1 = -1e9;
+    for (const V2& v : s.polygon) x0 = std::fmin(x0, v.x), x1 = std::fmax(x1, v.x);
+    const V2 c = stones::centroid(s.polygon);
+    if (s.through) {
+      EXPECT_LT(x0, 0.44 * W) << "a through-stone must cross the leaf joint";
+      EXPECT_GT(x1, 0.56 * W);
+      EXPECT_GT(x1 - x0, 0.7 * span * W);
+      EXPECT_LT(x1 - x0, 1.1 * span * W);
+      if (span < 0.8) EXPECT_TRUE(x0 > 2.5 * g || x1 < W - 2.5 * g) << "a band across the whole width";
+      through_y.push_back(c.y);
+    } else {
+      EXPECT_LT(x1 - x0, 0.75 * W) << "a leaf stone spans the wall";
+      (c.x < 0.5 * W ? left : right) += 1;
+    }
+  }
+  const auto& hs = cs.specimen.through_stone_heights_rel;
+  ASSERT_EQ(through_y.size(), hs.size());
+  std::sort(through_y.begin(), through_y.end());
+  for (std::size_t k = 0; k < hs.size(); ++k) EXPECT_NEAR(through_y[k], hs[k] * H, 0.15 * d);
+  EXPECT_GE(left, 3);
+  EXPECT_GE(right, 3);
+}
+
+LayoutStats stats_of(const Case& cs, const std::vector<Stone>& st) {
+  std::vector<std::vector<V2>> p;
+  std::vector<bool> t;
+  for (const Stone& s : st) p.push_back(s.polygon), t.push_back(s.through);
+  return layout_statistics(p, t, cs.specimen.width, cs.specimen.height);
+}
+
+/// The quick study's wall (cases/walls/quick.toml over urm.toml): coarse particles.
+Case study_quick() {
+  Case cs = urm();
+  cs.specimen.stone_radius_min = 9.0e-3, cs.specimen.stone_radius_max = 15.0e-3;
+  cs.specimen.mortar_radius_min = 2.2e-3, cs.specimen.mortar_radius_max = 3.6e-3;
+  cs.specimen.stone_area_fraction = 0.60;
+  return cs;
+}
+
+TEST(RubbleStones, FullAndQuickWallsOverSeeds) {
+  for (const Case& base : {urm(), study_quick()}) {
+    ASSERT_EQ(base.specimen.layout, StoneLayout::Rubble);  // the default
+    for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+      Case cs = base;
+      cs.run.seed = seed;
+      const auto st = generate_stones(cs);
+      const double A = cs.specimen.width * cs.specimen.height;
+      // The quick wall's joints of 3 mortar diameters (17 mm) may leave a little less stone
+      // than asked even at the thinnest joints (the generator then keeps those and reports
+      // the fraction it reached); the full wall reaches its fraction.
+      const double tol = cs.specimen.stone_radius_max > 10e-3 ? 0.02 : 2e-3;
+      EXPECT_NEAR(total_area(st) / A, cs.specimen.stone_area_fraction, tol) << "seed " << seed;
+      EXPECT_LE(total_area(st) / A, cs.specimen.stone_area_fraction + 2e-3) << "seed " << seed;
+      expect_valid_layout(cs, st);
+      expect_rubble_through(cs, st);
+    }
+  }
+}
+
+TEST(RubbleStones, CoreZoneOfSmallStones) {
+  Case cs = urm();
+  cs.specimen.core_width_rel = 0.2;
+  const auto st = generate_stones(cs);
+  expect_valid_layout(cs, st);
+  EXPECT_NEAR(total_area(st) / 0.48, 0.75, 2e-3);
+  // Stones whose centroid lies in the middle fifth (the core, ± the leaf-joint jitter) are
+  // small ones: at most the wedge size × (1 + spread), plus what the insets leave.
+  int core = 0;
+  for (const Stone& s : st) {
+    const V2 c = stones::centroid(s.polygon);
+    if (s.through || std::abs(c.x - 0.2) > 0.02) continue;
+    ++core;
+    const double D = std::sqrt(4 * stones::signed_area(s.polygon) / M_PI);
+    EXPECT_LT(D, cs.specimen.small_stone_size_rel * cs.specimen.stone_size_mean * (1 + cs.specimen.stone_size_spread) * 1.2);
+  }
+  EXPECT_GE(core, 3);
+}
+
+TEST(RubbleStones, StatisticsAgainstBlocky) {
+  // Over five layouts each: the rubble layout has wedge stones, elongated stones, and no
+  // continuous bed joint across the width; the blocky layout (bands between relaxed leaves)
+  // has full-width joints above and below its bands and hardly any small stone.
+  double tr = 0, tb = 0;  // mean horizontal minimum trace
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    Case cs = urm();
+    cs.run.seed = seed;
+    const LayoutStats r = stats_of(cs, generate_stones(cs)), b = stats_of(cs, generate_stones(blocky(cs)));
+    // Rubble: wedges (≥ 10 % of the stones smaller than 0.6 × the median), elongated but
+    // not slabs, more stone–mortar interface per stone area, rougher outlines.
+    EXPECT_GE(r.small, r.stones / 10) << "seed " << seed;
+    EXPECT_LE(b.small, 1u) << "seed " << seed;
+    EXPECT_GT(r.aspect_mean, 1.5) << "seed " << seed;
+    EXPECT_LT(r.aspect_mean, 3.5) << "seed " << seed;
+    EXPECT_GT(r.interface_per_area, 1.2 * b.interface_per_area) << "seed " << seed;
+    EXPECT_GT(r.roundness_mean, b.roundness_mean) << "seed " << seed;
+    // Leaves: the blocky bands cut every vertical mortar path; the rubble's discrete
+    // through-stones deflect it (> 1) without closing it.
+    EXPECT_EQ(b.trace_vertical, 0.0) << "seed " << seed;
+    EXPECT_GT(r.trace_vertical, 1.02) << "seed " << seed;
+    EXPECT_GE(r.trace_horizontal, 1.0) << "seed " << seed;
+    tr += r.trace_horizontal / 5, tb += b.trace_horizontal / 5;
+  }
+  // Bed joints: the blocky layout has straight ones under its bands (trace ≈ 1), the rubble's
+  // are staggered and inclined.
+  EXPECT_GT(tr, tb + 0.01);
+}
+
+TEST(LayoutStatistics, ClosedForms) {
+  // Two axis-aligned rectangles 0.2 × 0.1 and a square 0.1 × 0.1 in a 0.4 × 0.4 domain.
+  const std::vector<std::vector<V2>> p{{{0.0, 0.0}, {0.2, 0.0}, {0.2, 0.1}, {0.0, 0.1}},
+                                       {{0.2, 0.2}, {0.4, 0.2}, {0.4, 0.3}, {0.2, 0.3}},
+                                       {{0.25, 0.0}, {0.35, 0.0}, {0.35, 0.1}, {0.25, 0.1}}};
+  const LayoutStats s = layout_statistics(p, {false, true, false}, 0.4, 0.4);
+  EXPECT_EQ(s.stones, 3u);
+  EXPECT_EQ(s.through, 1u);
+  EXPECT_NEAR(s.aspect_mean, (2 + 2 + 1) / 3.0, 1e-12);  // √(λmax/λmin) = side ratio
+  EXPECT_NEAR(s.joint_horizontal_fraction, (0.4 + 0.4 + 0.2) / 1.6, 1e-12);
+  EXPECT_NEAR(s.joint_vertical_fraction, (0.2 + 0.2 + 0.2) / 1.6, 1e-12);
+  EXPECT_NEAR(s.interface_per_area, 1.6 / 0.05, 1e-9);
+  const double Dr = std::sqrt(4 * 0.02 / M_PI), Ds = std::sqrt(4 * 0.01 / M_PI);
+  EXPECT_NEAR(s.size_mean, (2 * Dr + Ds) / 3, 1e-12);
+  EXPECT_NEAR(s.roundness_mean, (2 * 0.6 / (M_PI * Dr) + 0.4 / (M_PI * Ds)) / 3, 1e-12);
+  // Parallel rectangles have no orientation spread; one turned upright spreads them by 45°
+  // (doubled angles 0° and 180°: R̄ = 0, reported as the 90° of a uniform spread).
+  EXPECT_NEAR(layout_statistics({p[0], p[1]}, {false, false}, 0.4, 0.4).orientation_spread_deg, 0.0, 1e-6);
+  const std::vector<V2> upright{{0.05, 0.2}, {0.15, 0.2}, {0.15, 0.4}, {0.05, 0.4}};
+  EXPECT_NEAR(layout_statistics({p[0], upright}, {false, false}, 0.4, 0.4).orientation_spread_deg, 90.0, 1e-6);
+  // A straight mortar path at y = 0.1–0.2 crosses the wall: trace 1 (to a raster step).
+  EXPECT_NEAR(s.trace_horizontal, 1.0, 0.011);
+  // Vertically, x = 0.36–0.4 is mortar from bottom to top but lies outside the middle 3/4;
+  // inside it the path goes round the stones: longer than the height.
+  EXPECT_GT(s.trace_vertical, 1.0);
+  // A stone across the whole width cuts every horizontal... and every vertical path.
+  const LayoutStats band = layout_statistics({{{0.0, 0.1}, {0.4, 0.1}, {0.4, 0.2}, {0.0, 0.2}}}, {true}, 0.4, 0.4);
+  EXPECT_EQ(band.trace_vertical, 0.0);
+  EXPECT_NEAR(band.trace_horizontal, 1.0, 0.011);
 }
 
 TEST(GeneratedStones, BadKeysAreInputErrors) {
