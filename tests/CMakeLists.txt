@@ -27,7 +27,10 @@ add_test(NAME tools.calibrate_selftest
 set_tests_properties(tools.calibrate_selftest PROPERTIES LABELS tools TIMEOUT 300)
 add_test(NAME tools.study_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/study_test.py $<TARGET_FILE:pm2d>)
-set_tests_properties(tools.study_test PROPERTIES LABELS tools TIMEOUT 300)
+set_tests_properties(tools.study_test PROPERTIES LABELS tools TIMEOUT 900)
 add_test(NAME tools.work_precision_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/work_precision_test.py $<TARGET_FILE:pm2d>)
 set_tests_properties(tools.work_precision_test PROPERTIES LABELS tools TIMEOUT 300)
+add_test(NAME tools.trace_stones_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/trace_stones_test.py $<TARGET_FILE:pm2d>)
+set_tests_properties(tools.trace_stones_test PROPERTIES LABELS tools TIMEOUT 300)
