@@ -76,6 +76,47 @@ def default_out(quick):
     return os.path.join(ROOT, "study-quick" if quick else "study")
 
 
+# A run of a seeded study (tools/study --seeds) is a variant of the matrix on one stone
+# layout: run.seed (the seed of the stone generation and of the particle packing) set to K.
+# Its run id VARIANT-sK names its folder OUT/VARIANT-sK/, its case OUT/cases/VARIANT-sK.toml
+# and its logs, exactly as a matrix name does for an unseeded run, so the skip / resume
+# logic, the executors and Slurm treat it as one more run.
+SEED_SUFFIX = re.compile(r"(.+)-s(\d+)")
+
+
+def run_id(variant, seed=None):
+    return variant if seed is None else f"{variant}-s{int(seed)}"
+
+
+def split_run(rid, names=None):
+    """(variant, seed or None) of a run id: 'l3-sb' → ('l3-sb', None), 'l3-sb-s4' →
+    ('l3-sb', 4). Exits naming it if it is neither a matrix name nor one with a seed."""
+    names = matrix_names() if names is None else names
+    if rid in names:
+        return rid, None
+    m = SEED_SUFFIX.fullmatch(rid)
+    if m and m.group(1) in names:
+        return m.group(1), int(m.group(2))
+    raise SystemExit(f"study: unknown run '{rid}' (cases/walls/{rid}.toml does not exist, "
+                     f"nor is it VARIANT-sSEED of one)")
+
+
+def parse_seeds(spec):
+    """'1-5', '1,3,7', '1-3,9' → the sorted seeds (run.seed ≥ 0), each once. ValueError
+    naming the bad part."""
+    seeds = set()
+    for part in (spec or "").split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:\s*-\s*(\d+))?", part)
+        if not m:
+            raise ValueError(f"--seeds {spec!r}: {part!r} is not a seed or a range A-B (e.g. 1-5, 1,3,7, 1-3,9)")
+        lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
+        if hi < lo:
+            raise ValueError(f"--seeds {spec!r}: the range {part!r} is empty")
+        seeds.update(range(lo, hi + 1))
+    return sorted(seeds)
+
+
 # ----------------------------------------------------------------------------- case files
 
 def load_chain(path):
@@ -149,6 +190,7 @@ def record_path(out, name):
 
 
 SETS_COMMENT = "# study overrides (--set): "
+SEED_COMMENT = "# study seed (--seeds): "
 
 
 def parse_sets(sets):
@@ -179,8 +221,12 @@ def case_text(name, quick, max_steps, sets=None):
     """OUT/cases/<name>.toml: the matrix case as base, the quick overrides, the --set
     overrides and the study's own keys as dotted keys at the top level (no table is opened
     twice), and a digest of the input values. It fully describes the run: a changed text means
-    the run must start again. pm2d checks the keys (an unknown one fails the run, named)."""
-    over = {"run": {"name": name}}
+    the run must start again. pm2d checks the keys (an unknown one fails the run, named).
+    NAME may be a seeded run id VARIANT-sK: then the base is VARIANT's case and run.seed = K
+    (after the --set overrides), part of the digest like every other value."""
+    name, seed = split_run(name)
+    rid = run_id(name, seed)
+    over = {"run": {"name": rid}}
     if quick:
         with open(QUICK, "rb") as f:
             q = tomllib.load(f)
@@ -189,6 +235,8 @@ def case_text(name, quick, max_steps, sets=None):
         deep_merge(over, q)
     if sets:
         deep_merge(over, parse_sets(sets))
+    if seed is not None:
+        deep_merge(over, {"run": {"seed": seed}})
     base = os.path.join(WALLS, name + ".toml")
     eff = deep_merge(load_chain(base), over)
     digest = inputs_digest(eff)
@@ -212,6 +260,8 @@ def case_text(name, quick, max_steps, sets=None):
              f"# inputs {digest} (sha256 of the values of the case chain"
              + (" and quick.toml" if quick else "") + (" and the --set overrides" if sets else "")
              + "; another digest: the run starts again)"]
+    if seed is not None:
+        lines.append(f"{SEED_COMMENT}{seed} (run.seed: the stone layout and the particle packing)")
     if sets:
         lines.append(SETS_COMMENT + ", ".join(f"{k}={toml_value(v)}" for k, v in flatten(parse_sets(sets))))
     lines.append(f"base = {toml_value(base)}")
@@ -268,8 +318,7 @@ def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False, s
     the start in a fresh OUT/<name>/ (pm2d's folder only; the study's case file, pm2d's log and
     the record of invocations live in OUT/cases/ and OUT/logs/). Returns the exit code of pm2d
     (0 completed, 1 failed, 3 interrupted)."""
-    if name not in matrix_names():
-        raise SystemExit(f"study: unknown run '{name}' (cases/walls/{name}.toml does not exist)")
+    split_run(name)  # a matrix name or VARIANT-sSEED, else exits naming it
     for sub in ("cases", "logs"):
         os.makedirs(os.path.join(out, sub), exist_ok=True)
     # one process per run: a second study call (or a requeued Slurm task) while the run is
@@ -409,7 +458,7 @@ def run_target(run_dir, quick, name):
     """(max_disp mm, max_steps, rate) of a run: from case.resolved.toml once it exists."""
     c = read_toml(os.path.join(run_dir, "case.resolved.toml"))
     if c is None:
-        c = load_chain(os.path.join(WALLS, name + ".toml"))
+        c = load_chain(os.path.join(WALLS, split_run(name)[0] + ".toml"))
         if quick:
             deep_merge(c, read_toml(QUICK) or {})
     ld = c.get("loading", {})
@@ -551,7 +600,9 @@ def analyse(run_dir, name):
              peak_stress_MPa=s.get("peak_stress_MPa"), disp_at_peak_mm=s.get("disp_at_peak_mm"),
              E_initial_GPa=s.get("E_initial_GPa"), final_disp_mm=s.get("final_disp_mm"),
              threads=s.get("threads"), version=s.get("version"), commit=s.get("commit"), bar_links=s.get("bar_links"),
-             fit_points=s.get("fit_points"))
+             fit_points=s.get("fit_points"), state_hash=s.get("state_hash"))
+    parts = s.get("particles")
+    r["particles"] = sum(parts.values()) if isinstance(parts, dict) else parts
     r["overrides"] = study_overrides(os.path.join(os.path.dirname(run_dir), "cases", name + ".toml"))
     r["has_bars"] = bool(levels)
     r["sigma_y_MPa"] = float(bars_cfg["sigma_y"]) / 1e6 if "sigma_y" in bars_cfg else None
@@ -832,7 +883,9 @@ def _pyplot():
     return plt
 
 
-def plot_all(out, rows, dpi=110):
+def plot_all(out, rows, dpi=110, study_plots=True):
+    """The compare_*.png and overview.png of the runs (study_plots) and each run's cracks_,
+    bars_ and damage_ pictures; returns the paths written."""
     plt = _pyplot()
     import plot_model
 
@@ -847,7 +900,7 @@ def plot_all(out, rows, dpi=110):
         save_figure(fig, path, dpi)
         written.append(path)
 
-    for key, title, panels in GROUPS:
+    for key, title, panels in GROUPS if study_plots else ():
         present = [(t, [n for n in ns if n in by]) for t, ns in panels]
         present = [(t, ns) for t, ns in present if len([n for n in ns if n != "urm"]) > 0]
         if not present:
@@ -867,7 +920,7 @@ def plot_all(out, rows, dpi=110):
         fig.suptitle(f"{title}\nstress–displacement (dots: peaks)", fontsize=11)
         save(fig, f"compare_{key}.png")
 
-    if "urm" in by and len(by) > 1:
+    if study_plots and "urm" in by and len(by) > 1:
         save(overview_figure(plt, list(by.values())), "overview.png")
 
     for n, r in by.items():
@@ -1024,6 +1077,12 @@ def report(out, rows, quick, link_base=None):
                        f"`damage_NAME_peak.png`, `damage_NAME_end.png` "
                        f"({len(pl)} pictures).")
         lines.append("")
+    lines.append(machines_line(out, rows))
+    return "\n".join(lines) + "\n"
+
+
+def machines_line(out, rows):
+    """Where the runs ran (each run's OUT/logs/<name>.runs.json), threads, wall times."""
     machines = {}
     total = 0.0
     for r in rows:
@@ -1033,12 +1092,11 @@ def report(out, rows, quick, link_base=None):
     for r in rows:
         total += r.get("wall_seconds") or 0.0
     thr = sorted({r.get("threads") for r in rows if r.get("threads")})
-    lines.append("Machines: " + ("; ".join(f"{h} ({cpu}, {cores} cores): {len(ns)} runs" for (h, cpu, cores), ns
-                                           in sorted(machines.items(), key=lambda x: str(x[0]))) or "unknown")
-                 + f". Threads per run: {', '.join(str(t) for t in thr) or '?'}. "
-                 f"Run wall times: total {fmt_duration(total)} (h:mm:ss) over {len(rows)} runs, "
-                 f"longest {fmt_duration(max((r.get('wall_seconds') or 0 for r in rows), default=0))}.")
-    return "\n".join(lines) + "\n"
+    return ("Machines: " + ("; ".join(f"{h} ({cpu}, {cores} cores): {len(ns)} runs" for (h, cpu, cores), ns
+                                      in sorted(machines.items(), key=lambda x: str(x[0]))) or "unknown")
+            + f". Threads per run: {', '.join(str(t) for t in thr) or '?'}. "
+            f"Run wall times: total {fmt_duration(total)} (h:mm:ss) over {len(rows)} runs, "
+            f"longest {fmt_duration(max((r.get('wall_seconds') or 0 for r in rows), default=0))}.")
 
 
 def collect(out, names):
@@ -1049,6 +1107,8 @@ def collect(out, names):
 # what --archive keeps of a run: everything the tables, plots and the skip need, not the VTK
 # series (≈ 10 MB a frame on the full wall) nor the checkpoints
 ARCHIVE_RUN_FILES = ("summary.json", "curve.csv", "bars.csv", "case.resolved.toml")
+# the tables of a seeded study (tools/study_seeds.py)
+SEED_TABLES = ("summary_seeds.csv", "summary_stats.csv", "summary_stats.md")
 
 
 def archive(out, dest, names):
@@ -1062,7 +1122,7 @@ def archive(out, dest, names):
     pdir = os.path.join(out, "plots")
     plots = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []
     done = [n for n in names if os.path.exists(os.path.join(out, n, "summary.json"))]
-    files = [f for f in ("summary.csv", "summary.md") if os.path.exists(os.path.join(out, f))]
+    files = [f for f in ("summary.csv", "summary.md") + SEED_TABLES if os.path.exists(os.path.join(out, f))]
     files += [os.path.join("plots", p) for p in plots if p.startswith(STUDY_PLOT_PREFIXES)]
     for n in done:
         files += [os.path.join(n, f) for f in ARCHIVE_RUN_FILES if os.path.exists(os.path.join(out, n, f))]

@@ -16,11 +16,20 @@ Runs urm and l2-sb of the quick matrix, each limited to a few thousand steps, an
  6. --collect writes the plots, --report the README block;
  7. --archive copies the light results without VTK or checkpoints; copied into a fresh study
     folder, the runs are skipped and --collect rebuilds the same summary.csv, keeping the
-    damage maps.
+    damage maps;
+ 8. --seeds (layouts as a random input): urm and l2-sb on seeds 1-3, one run folder each
+    (VARIANT-sK, with run.seed = K in its case); the same seed gives both variants the same
+    assembly (the step-0 particles), different seeds different ones, seed 1 (urm.toml's own
+    seed) the unseeded urm's run; summary_seeds.csv per run, summary_stats.csv / .md over the
+    seeds: mean, sd, min, max against numpy on the runs' summary.json values, the paired gain
+    against the per-seed gains computed here, the lower-bound marks; band plots; a rerun skips
+    every run, another seed set runs only its new seed; --report; the unseeded folder and its
+    tables are unchanged by the seeded calls; bad --seeds are usage errors.
 Exit code = verdict.
 """
 import csv
 import json
+import math
 import os
 import re
 import shutil
@@ -432,4 +441,161 @@ check(os.path.getsize(os.path.join(E, "plots", "damage_l2-sb_end.png")) > 5000,
       "archive copied back: the damage maps (no VTK there) are kept")
 r = study("--archive", A, "--quick", "--out", A)
 check(r.returncode == 2 and "study folder itself" in r.stderr, "--archive into the study folder: a usage error")
+
+# 8. --seeds: every variant on each layout (run.seed), statistics over the seeds, paired gains
+t8 = time.time()
+G = os.path.join(work, "seeds")
+SEEDS = [1, 2, 3]
+a_csv = open(os.path.join(A, "summary.csv")).read()
+seeded = ["--quick", "--only", "urm,l2-sb", "--max-steps", str(STEPS), "--out", G, "--jobs", "2", "--threads", "1"]
+r = study("--seeds", "3-1", *seeded)
+check(r.returncode == 2 and "3-1" in r.stderr, f"--seeds 3-1: a usage error naming it (exit {r.returncode})")
+r = study("--seeds", "1-2", "--set", "run.seed=4", *seeded)
+check(r.returncode == 2 and "run.seed" in r.stderr, f"--seeds with --set run.seed: a usage error (exit {r.returncode})")
+t0 = time.time()
+r = study("--seeds", "1-2,3", *seeded, "--executor", "pool")
+print(f"  ({time.time() - t0:.1f} s)")
+check(r.returncode == 0 and "6 runs (quick) (2 variants × seeds 1–3)" in r.stdout,
+      f"--seeds 1-2,3: exit 0, 6 runs (got {r.returncode})")
+SS = {}
+for n in ("urm", "l2-sb"):
+    for k in SEEDS:
+        rid = f"{n}-s{k}"
+        sp = os.path.join(G, rid, "summary.json")
+        SS[n, k] = jload(sp) if os.path.exists(sp) else {}
+        case = open(os.path.join(G, "cases", rid + ".toml")).read() if os.path.exists(
+            os.path.join(G, "cases", rid + ".toml")) else ""
+        check(SS[n, k].get("status") == "completed" and SS[n, k].get("steps") == STEPS
+              and f"\nrun.seed = {k}\n" in case and f'\nrun.name = "{rid}"\n' in case and f"walls/{n}.toml" in case,
+              f"{rid}: its own run folder, completed, run.seed = {k} in its case")
+check(not os.path.exists(os.path.join(G, "urm")) and not os.path.exists(os.path.join(G, "summary.csv")),
+      "seeded study: no unseeded run folder or table")
+
+def step0(rid):
+    """The assembly as generated: positions and radii of the step-0 particles frame."""
+    f = dict(plot_model.frames(os.path.join(G, rid, "vtk"), "particles")).get(0)
+    P = plot_model.read_vtu(f)
+    return P["points"], P["point"]["radius"]
+
+
+asm = {(n, k): step0(f"{n}-s{k}") for n in ("urm", "l2-sb") for k in SEEDS}
+for k in SEEDS:
+    (pu, ru), (pb, rb) = asm["urm", k], asm["l2-sb", k]
+    check(np.array_equal(pu, pb) and np.array_equal(ru, rb) and SS["urm", k]["particles"] == SS["l2-sb", k]["particles"],
+          f"seed {k}: urm and l2-sb have the same assembly ({len(pu)} particles)")
+for k1, k2 in ((1, 2), (1, 3), (2, 3)):
+    p1, p2 = asm["urm", k1][0], asm["urm", k2][0]
+    check(p1.shape != p2.shape or not np.allclose(p1, p2), f"seeds {k1} and {k2}: different layouts "
+          f"({len(p1)} and {len(p2)} particles)")
+check(SS["urm", 1]["state_hash"] == S["urm"]["state_hash"]
+      and open(os.path.join(G, "urm-s1", "curve.csv"), "rb").read() == open(os.path.join(A, "urm", "curve.csv"), "rb").read(),
+      "seed 1 (urm.toml's own run.seed): urm-s1 is the unseeded urm run (state hash, curve.csv)")
+
+# per-seed table against the runs' summaries, paired gains computed here
+seed_rows = rows_of(os.path.join(G, "summary_seeds.csv"))
+check([(t["variant"], int(t["seed"])) for t in seed_rows] == [(n, k) for n in ("urm", "l2-sb") for k in SEEDS],
+      "summary_seeds.csv: one row per (variant, seed), matrix order then seed")
+gain = {k: 100.0 * (SS["l2-sb", k]["peak_stress_MPa"] / SS["urm", k]["peak_stress_MPa"] - 1.0) for k in SEEDS}
+for t in seed_rows:
+    n, k = t["variant"], int(t["seed"])
+    s = SS[n, k]
+    check(t["run"] == f"{n}-s{k}" and close(num(t["peak_stress_MPa"]), s["peak_stress_MPa"])
+          and close(num(t["disp_at_peak_mm"]), s["disp_at_peak_mm"]) and t["state_hash"] == s["state_hash"]
+          and int(t["particles"]) == sum(s["particles"].values()),
+          f"summary_seeds.csv {n} seed {k}: peak, δ at peak, state hash, particles = its summary.json")
+    if n == "l2-sb":
+        check(close(num(t["increase_over_urm_pct"]), gain[k], 1e-9),
+              f"summary_seeds.csv l2-sb seed {k}: gain {t['increase_over_urm_pct']} = urm on the same seed {gain[k]}")
+        check(all(t[f"bar_level{i}_max_abs_stress_MPa"] != "" for i in (1, 2)) and t["bar_level3_height_m"] == "",
+              f"summary_seeds.csv l2-sb seed {k}: two bar levels, the third empty")
+    else:
+        check(t["d_mm"] == "" and t["bar_level1_height_m"] == "" and t["layout"] == "",
+              f"summary_seeds.csv urm seed {k}: empty cells where there are no bars")
+
+# statistics over the seeds against numpy on the per-seed values
+stat_rows = {t["variant"]: t for t in rows_of(os.path.join(G, "summary_stats.csv"))}
+check(list(stat_rows) == ["urm", "l2-sb"] and all(stat_rows[n]["n"] == "3" and stat_rows[n]["seeds"] == "1 2 3"
+                                                     for n in stat_rows), "summary_stats.csv: urm and l2-sb, n = 3")
+for n in stat_rows:
+    t = stat_rows[n]
+    for key in ("peak_stress_MPa", "disp_at_peak_mm", "final_disp_mm"):
+        x = np.array([SS[n, k][key] for k in SEEDS])
+        check(close(num(t[key + "_mean"]), x.mean(), 1e-9) and close(num(t[key + "_sd"]), x.std(ddof=1), 1e-9)
+              and close(num(t[key + "_min"]), x.min()) and close(num(t[key + "_max"]), x.max()),
+              f"summary_stats.csv {n} {key}: mean {t[key + '_mean']}, sd {t[key + '_sd']}, min, max = numpy")
+    per = [tt for tt in seed_rows if tt["variant"] == n]
+    lb = any(tt["peak_is_lower_bound"] == "true" for tt in per)
+    check(t["peak_stress_MPa_lower_bound"] == ("true" if lb else "false"),
+          f"summary_stats.csv {n}: peak lower-bound flag {t['peak_stress_MPa_lower_bound']} (any seed's)")
+    dlb = any(tt["ductility_is_lower_bound"] == "true" for tt in per)
+    check(t["ductility_lower_bound"] == ("true" if dlb else "false"), f"summary_stats.csv {n}: ductility lower-bound flag")
+g = np.array([gain[k] for k in SEEDS])
+t = stat_rows["l2-sb"]
+check(close(num(t["gain_over_urm_pct_mean"]), g.mean(), 1e-9) and close(num(t["gain_over_urm_pct_sd"]), g.std(ddof=1), 1e-9)
+      and close(num(t["gain_over_urm_pct_min"]), g.min(), 1e-9) and close(num(t["gain_over_urm_pct_max"]), g.max(), 1e-9)
+      and t["gain_over_urm_pct_n"] == "3" and int(t["gain_over_urm_pct_positive"]) == int((g > 0).sum()),
+      f"paired gain: mean {t['gain_over_urm_pct_mean']} ± {t['gain_over_urm_pct_sd']} = the per-seed gains' "
+      f"{g.mean()} ± {g.std(ddof=1)}, {int((g > 0).sum())} of 3 positive")
+check(stat_rows["urm"]["gain_over_urm_pct_mean"] == "" and stat_rows["urm"]["d_mm"] == "",
+      "summary_stats.csv urm: empty gain and diameter cells")
+numeric = [c for c in stat_rows["urm"] if c.endswith(("_mean", "_sd", "_min", "_max", "_n"))]
+check(all(v == "" or math.isfinite(float(v)) for t in stat_rows.values() for v in (t[c] for c in numeric)),
+      f"summary_stats.csv: the {len(numeric)} statistics columns are numbers or empty")
+md = open(os.path.join(G, "summary_stats.md")).read().splitlines()
+mrow = {ln.split("|")[1].strip(): [c.strip() for c in ln.strip().strip("|").split("|")]
+        for ln in md if ln.startswith("| ") and not ln.startswith("| run ")}
+hdr = [c.strip() for c in next(ln for ln in md if ln.startswith("| run ")).strip().strip("|").split("|")]
+if check(list(mrow) == ["urm", "l2-sb"] and all(len(v) == len(hdr) for v in mrow.values()),
+         f"summary_stats.md: urm and l2-sb rows of {len(hdr)} cells"):
+    x = np.array([SS["l2-sb", k]["peak_stress_MPa"] for k in SEEDS])
+    peak_cell = mrow["l2-sb"][hdr.index("peak σ_v (MPa)")]
+    want = (f"{x.mean():.4f} ± {x.std(ddof=1):.4f} [{x.min():.4f}, {x.max():.4f}]")
+    check(peak_cell.removeprefix("≥ ") == want and peak_cell.startswith("≥") == (stat_rows["l2-sb"]["peak_stress_MPa_lower_bound"] == "true"),
+          f"summary_stats.md l2-sb peak {peak_cell!r} (≥ iff a seed's peak is a lower bound)")
+    gcell = mrow["l2-sb"][hdr.index("vs urm, paired per seed (%)")]
+    check(gcell.lstrip("≥ ").startswith(f"{g.mean():+.1f} ± {g.std(ddof=1):.1f}")
+          and mrow["l2-sb"][hdr.index("seeds with a gain > 0")] == f"{int((g > 0).sum())} of 3",
+          f"summary_stats.md l2-sb paired gain {gcell!r}")
+pl = os.path.join(G, "plots")
+need = ["compare_levels_seeds.png", "compare_bond_seeds.png", "overview_seeds.png", "cracks_urm-s1.png",
+        "bars_l2-sb-s1.png"]
+have = sorted(os.listdir(pl)) if os.path.isdir(pl) else []
+check(all(x in have for x in need) and not any(x.startswith(("cracks_urm-s2", "compare_levels.png")) for x in have),
+      f"seeded plots: band plots and the lowest seed's per-run pictures (missing {[x for x in need if x not in have]})")
+if "compare_levels_seeds.png" in have:
+    import matplotlib.image as mpimg  # noqa: E402
+    h, w = mpimg.imread(os.path.join(pl, "compare_levels_seeds.png")).shape[:2]
+    check(os.path.getsize(os.path.join(pl, "compare_levels_seeds.png")) > 5000 and w <= 1200 and h <= 900,
+          f"compare_levels_seeds.png: modest ({w}×{h} px)")
+
+# a rerun skips every run; another seed set runs only its new seed
+mt = {rid: os.path.getmtime(os.path.join(G, rid, "summary.json")) for rid in (f"{n}-s{k}" for n, k in SS)}
+r = study("--seeds", "1-3", *seeded, "--no-plots", "--executor", executor)
+check(r.returncode == 0 and all(f"{rid}: skip (completed" in r.stdout for rid in mt)
+      and all(os.path.getmtime(os.path.join(G, rid, "summary.json")) == m for rid, m in mt.items())
+      and all(len(jload(os.path.join(G, "logs", rid + ".runs.json"))["invocations"]) == 1 for rid in mt),
+      f"seeded rerun ({executor}): all 6 runs skipped, none started")
+r = study("--seeds", "3-4", *[x if x != "urm,l2-sb" else "urm" for x in seeded], "--no-plots", "--executor", "pool")
+check(r.returncode == 0 and "urm-s3: skip (completed" in r.stdout and "urm-s4: run" in r.stdout
+      and "l2-sb-s3" not in r.stdout and jload(os.path.join(G, "urm-s4", "summary.json"))["status"] == "completed",
+      "--seeds 3-4 --only urm: seed 3 skipped, seed 4 run")
+st = {t["variant"]: t for t in rows_of(os.path.join(G, "summary_stats.csv"))}
+check(st["urm"]["n"] == "4" and st["l2-sb"]["n"] == "3" and st["l2-sb"]["gain_over_urm_pct_n"] == "3"
+      and close(num(st["l2-sb"]["gain_over_urm_pct_mean"]), g.mean(), 1e-9),
+      "the tables take every seeded run in the folder (urm n 4); the gain pairs the seeds both have")
+r = study("--report", "--quick", "--out", G)
+check(r.returncode == 0 and "seeds 1–4" in r.stdout and "| l2-sb | 3 |" in r.stdout and "| urm | 4 |" in r.stdout
+      and "overview_seeds.png" in r.stdout and "Threads per run" in r.stdout,
+      "--report on the seeded folder: the statistics table, plots and machines")
+r = study("--report", "--quick", "--seeds", "1-2", "--out", G)
+check(r.returncode == 0 and "| urm | 2 |" in r.stdout and "seeds 1–2" in r.stdout, "--report --seeds 1-2: those seeds only")
+# the unseeded path: its case text has no seed, its folder and tables untouched by the seeded calls
+study_lib.WALLS, study_lib.QUICK = os.path.join(root, "cases", "walls"), os.path.join(root, "cases", "walls", "quick.toml")
+u = study_lib.case_text("urm", True, STEPS)
+check("run.seed" not in u and "--seeds" not in u and u == open(os.path.join(A, "cases", "urm.toml")).read()
+      and study_lib.case_text("urm-s2", True, STEPS) != u,
+      "unseeded case text unchanged (no run.seed), a seeded one differs")
+check(open(os.path.join(A, "summary.csv")).read() == a_csv and not os.path.exists(os.path.join(A, "summary_stats.csv")),
+      "unseeded study folder: summary.csv unchanged, no seed tables")
+print(f"(--seeds checks: {time.time() - t8:.1f} s)")
 finish()
