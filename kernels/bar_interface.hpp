@@ -70,6 +70,46 @@ inline BarInterfaceParams make_bar_interface_params(Real EA, Real EI, Real L_e, 
   return p;
 }
 
+/// Bond stiffness per unit bar length of the per-length links, k_bond = G_g π d n / a
+/// (N/m per m), see make_bar_interface_params_per_length below.
+inline Real bar_bond_stiffness_per_length(Real E_g, Real nu_g, Real d, Real n_bars, Real D_hole) {
+  const Real pi = 3.14159265358979323846;
+  return E_g / (2 * (1 + nu_g)) * pi * d * n_bars / (0.5 * (D_hole - d));
+}
+
+/// Per-length link springs (bars.link_stiffness = "per-length"): the grouted annulus
+/// between the n bars (diameter d) and their hole (D_hole) is a continuous bond along the
+/// bar, and a link carries the part of it over its tributary length L_trib (its share of
+/// the bar, FrameModule::build), so the bar's total bond stiffness is fixed by the bar and
+/// the grout, not by how many particles the bar happens to cross. With the annulus
+/// thickness a = (D_hole − d)/2 (thin-annulus approximation, the shear strain uniform
+/// across a):
+///  - axial: a slip δ of the bar shears the annulus, γ = δ/a, τ = G_g δ/a on the bar
+///    surface π d per bar, so the bond stiffness per unit length is
+///        k_bond = G_g π d n / a,   k_a = k_bond L_trib;
+///    (the exact thick-cylinder shear solution, 2π G_g/ln(D_hole/d) per bar, is 16 %
+///    stiffer for 12 mm bars in 16 mm holes; the thin form is kept for its transparency)
+///  - transverse: a lateral offset δ compresses the grout over the projected width d per
+///    bar, ε ≈ δ/a, σ = E_g δ/a, so k_t = E_g d n L_trib / a;
+///  - rotation: a relative rotation θ of the bar segment about the link point offsets the
+///    transverse foundation (k_t/L_trib per unit length) by θ s for s ∈ [−L_trib/2,
+///    L_trib/2]; its moment ∫ (k_t/L_trib) s² θ ds = k_t L_trib²/12 · θ, so
+///        k_r = k_t L_trib² / 12.
+/// The bond plateau keeps the model's definition, Fa_max = τ_b π d n (2R).
+/// E_g, nu_g: grout modulus and Poisson ratio (G_g = E_g/(2(1 + ν_g))); requires D_hole > d.
+inline BarInterfaceParams make_bar_interface_params_per_length(Real E_g, Real nu_g, Real d,
+                                                               Real n_bars, Real D_hole,
+                                                               Real L_trib, Real tau_b, Real R) {
+  const Real pi = 3.14159265358979323846;
+  const Real a = 0.5 * (D_hole - d);
+  BarInterfaceParams p;
+  p.k_a = bar_bond_stiffness_per_length(E_g, nu_g, d, n_bars, D_hole) * L_trib;
+  p.k_t = E_g * d * n_bars / a * L_trib;
+  p.k_r = p.k_t * L_trib * L_trib / 12;
+  p.Fa_max = tau_b * pi * d * n_bars * (2 * R);
+  return p;
+}
+
 /// Spring history of one link (24 bytes): forces in the current chord frame (axial along
 /// t, transverse along n = perp(t)), so that they turn with the bar (objective under rigid
 /// rotation).

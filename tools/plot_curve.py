@@ -2,6 +2,7 @@
 """Plot a run's curve.csv: stress–displacement, crack counts, and quasi-static quality.
 
 usage: tools/plot_curve.py OUT_DIR [OUT_DIR ...]   → OUT_DIR/curve.png (one per folder)
+                                                   and OUT_DIR/mechanism.png (tools/plot_mechanism.py)
 """
 import csv
 import json
@@ -59,6 +60,9 @@ def plot(out_dir):
     png = os.path.join(out_dir, "curve.png")
     save_figure(fig, png, 110)
     print(png)
+    if os.path.isfile(os.path.join(out_dir, "mechanism.csv")):  # mechanism.png beside it
+        import plot_mechanism
+        plot_mechanism.plot(out_dir)
     return png
 
 

@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
 
 #include "core/build_info.hpp"
+#include "driver/mechanism.hpp"
 #include "io/case_file.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
@@ -49,7 +51,35 @@ void RunOutputs::curve_row(const CurvePoint& p) {
                m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate,
                m.kinetic_strain_ratio});
   bar_rows(*world_, m.step, m.disp_mm);  // bars.csv follows curve.csv row for row
+  if (!mech_) mech_ = std::make_unique<MechanismOutput>(dir_, *world_);
+  mech_->row(*world_, p, curve_->rows());  // mechanism.csv too (not during the resume rewrite)
 }
+
+namespace {
+// bars.csv: the first five columns are the original contract; the whole-bar summary and the
+// ties' load share are appended so that readers by column position keep working.
+const std::vector<std::string> kBarsLegacyColumns = {"step", "disp_mm", "level", "height_m", "axial_stress_MPa"};
+const std::vector<std::string>& bars_columns() {
+  static const std::vector<std::string> cols = [] {
+    std::vector<std::string> c = kBarsLegacyColumns;
+    c.insert(c.end(), {"max_axial_stress_MPa", "max_fibre_stress_MPa", "sum_N_over_load"});
+    return c;
+  }();
+  return cols;
+}
+// bar_profile.csv: one row per element of every level, at the bars.csv steps.
+const std::vector<std::string>& bar_profile_columns() {
+  static const std::vector<std::string> cols = {"step", "disp_mm", "level", "element", "x_mid_m", "N_kN", "M_kNm",
+                                                "axial_stress_MPa", "extreme_fibre_stress_MPa"};
+  return cols;
+}
+std::string first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+}  // namespace
 
 OutputCursors RunOutputs::cursors() const {
   OutputCursors c;
@@ -64,11 +94,23 @@ OutputCursors RunOutputs::cursors() const {
 void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& points) {
   if (c.curve_rows > points.size())
     throw std::runtime_error(fmt::format("resume: {} curve rows but {} checkpointed points", c.curve_rows, points.size()));
+  mech_ = std::make_unique<MechanismOutput>(dir_, *world_);  // first: the curve rewrite below must find it
+  mech_->resume(c.curve_rows, points);
   if (world_->frame && fs::exists(fs::path(dir_) / "bars.csv")) {  // one row per level per curve row
+    // A run started before the whole-bar columns existed continues its file as it began
+    // (five columns, no bar_profile.csv): rows of one file never change their layout.
+    std::string header;
+    for (const std::string& col : kBarsLegacyColumns) header += (header.empty() ? "" : ",") + col;
+    legacy_bars_ = first_line(fs::path(dir_) / "bars.csv") == header;
     bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(),
-                                        std::vector<std::string>{"step", "disp_mm", "level", "height_m", "axial_stress_MPa"});
+                                        legacy_bars_ ? kBarsLegacyColumns : bars_columns());
     const std::size_t levels = world_->frame->bar_rows(*world_).size();
     if (bars_->rows() >= c.curve_rows * levels) bars_->truncate_to_rows(c.curve_rows * levels);
+  }
+  if (world_->frame && !legacy_bars_ && fs::exists(fs::path(dir_) / "bar_profile.csv")) {  // one row per element
+    bar_profile_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bar_profile.csv").string(), bar_profile_columns());
+    const std::size_t elements = static_cast<std::size_t>(world_->frame->frame.elements.size());
+    if (bar_profile_->rows() >= c.curve_rows * elements) bar_profile_->truncate_to_rows(c.curve_rows * elements);
   }
   if (c.curve_rows > 0 || fs::exists(fs::path(dir_) / "curve.csv")) {
     curve_ = std::make_unique<CsvWriter>((fs::path(dir_) / "curve.csv").string(), curve_columns());
@@ -199,10 +241,18 @@ void RunOutputs::new_contacts_vtk(const World& w, const std::string& dir, const 
 
 void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {
   if (!w.frame) return;
-  if (!bars_)
-    bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(),
-                                        std::vector<std::string>{"step", "disp_mm", "level", "height_m", "axial_stress_MPa"});
-  for (const BarRow& r : w.frame->bar_rows(w)) bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa});
+  if (!bars_) bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(), bars_columns());
+  for (const BarRow& r : w.frame->bar_rows(w)) {
+    if (legacy_bars_) bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa});
+    else bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa, r.max_axial_stress_MPa,
+                     r.max_fibre_stress_MPa, r.sum_N_over_load});
+  }
+  if (legacy_bars_) return;
+  if (!bar_profile_)
+    bar_profile_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bar_profile.csv").string(), bar_profile_columns());
+  for (const BarProfileRow& r : w.frame->bar_profile())
+    bar_profile_->row({step, disp_mm, r.level, r.element, r.x_mid_m, r.N_kN, r.M_kNm, r.axial_stress_MPa,
+                       r.extreme_fibre_stress_MPa});
 }
 
 namespace {
@@ -276,6 +326,7 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
     j.set("final_disp_mm", m.disp_mm);
     j.set("final_stress_MPa", m.stress_MPa);
   }
+  if (mech_) mech_->summary(j, rec.points(), w.cs.specimen.height);  // peak-row mechanism
   j.set("dt", w.dt);
   j.set("critical_dt", s.critical_dt());
   write_file_atomic((fs::path(dir_) / "summary.json").string(), j.dump());

@@ -9,6 +9,8 @@
 
 namespace pm2d {
 
+class MechanismOutput;  // driver/mechanism.hpp: mechanism.csv
+
 /// Where the outputs of a run stand (checkpointed, so that a resumed run continues them).
 struct OutputCursors {
   std::uint64_t curve_rows = 0;          ///< data rows of curve.csv
@@ -21,7 +23,8 @@ class RunOutputs {
   RunOutputs(std::string dir, const World& w);
   ~RunOutputs();
   void curve_row(const CurvePoint& p);
-  /// bars.csv rows of this step (one per level; nothing without bars).
+  /// bars.csv rows of this step (one per level; nothing without bars) and bar_profile.csv
+  /// rows (one per element of every level).
   void bar_rows(const World& w, std::uint64_t step, double disp_mm);
   void vtk_state(World& w, const Solver& s);
   void summary(World& w, const Solver& s, const CurveRecorder& rec, const std::string& status,
@@ -41,6 +44,9 @@ class RunOutputs {
   std::string dir_;
   std::unique_ptr<CsvWriter> curve_;
   std::unique_ptr<CsvWriter> bars_;
+  std::unique_ptr<CsvWriter> bar_profile_;  ///< bar_profile.csv, at the bars.csv steps
+  bool legacy_bars_ = false;  ///< resumed a run whose bars.csv has the original five columns
+  std::unique_ptr<MechanismOutput> mech_;  ///< mechanism.csv, row for row with curve.csv
   const World* world_;
   struct Vtk;
   std::unique_ptr<Vtk> vtk_;

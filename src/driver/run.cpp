@@ -279,7 +279,7 @@ struct EarlierRun {
 EarlierRun find_earlier_run(const fs::path& dir) {
   EarlierRun r;
   std::error_code ec;
-  for (const char* f : {"curve.csv", "bars.csv", "summary.json"})
+  for (const char* f : {"curve.csv", "bars.csv", "bar_profile.csv", "mechanism.csv", "summary.json"})
     if (fs::is_regular_file(dir / f, ec)) {
       r.files.push_back(dir / f);
       r.what.push_back(f);

@@ -6,7 +6,8 @@
 //    "strong" / "weak".
 //  - Real nodal masses: the steel of the half elements meeting at a node, ρ A L_e/2 each,
 //    with rotary inertia (ρ A L_e/2)(L_e²/12) each — the half element turning about its end
-//    node; an end plate adds ρ h_p t_p t and its inertia about the node on its inner face,
+//    node; an end plate adds ρ h_p t_p B (B = plate_bearing_width) and its inertia about
+//    the node on its inner face,
 //    m (h_p² + t_p²)/12 + m (t_p/2)².
 //  - Bars carry no self-weight (gravity acts on particles only; steel is < 1 % of the mass).
 //  - A prescribed node DOF (FrameFix) keeps its velocity and takes no damping; the work
@@ -53,6 +54,30 @@ void FrameModule::validate(const Case& cs) {
   }
   if (b.elements < 1)
     throw InputError(fmt::format("{}: key 'bars.elements': must be >= 1", f));
+  if (b.bond != BondKind::None && b.link_stiffness == LinkStiffness::PerLength) {
+    // The grout annulus (D_hole − d)/2 sets the per-length springs: it must exist.
+    if (!(b.hole_diameter > b.diameter))
+      throw InputError(fmt::format(
+          "{}: key 'bars.hole_diameter': {} m leaves no grout annulus around bars of {} m "
+          "(bars.link_stiffness = \"per-length\" needs hole_diameter > diameter)",
+          f, b.hole_diameter, b.diameter));
+    // The factor K belongs to the "element" springs; accepting it here would let a study
+    // believe it varied the bond stiffness when nothing changed.
+    if (b.K > 0)
+      throw InputError(fmt::format(
+          "{}: key 'bars.K': is not used with bars.link_stiffness = \"per-length\" (the grout "
+          "sets the springs: bars.grout_modulus); remove it or use \"element\"", f));
+  }
+}
+
+Real FrameModule::plate_bearing_width(const Case& cs, std::size_t level) {
+  // [choice] clamp rather than reject n × plate_width > t: the lumped level stands for
+  // every plate along the modelled length t, and plates wider than their share of t would
+  // overlap their neighbours — together they then cover the whole face, which is exactly
+  // t. A thin test slice (t of a few cm with two 0.10 m plates) is therefore valid and
+  // bears on its full thickness, as before this key existed.
+  const Real n = static_cast<Real>(cs.bars.per_level[level]);
+  return std::min<Real>(cs.specimen.thickness, n * cs.bars.plate_width);
 }
 
 std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
@@ -60,7 +85,7 @@ std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
   const BarsSection& b = cs.bars;
   if (b.levels.empty()) return nullptr;
   auto m = std::make_unique<FrameModule>();
-  const Real W = cs.specimen.width, t = cs.specimen.thickness;
+  const Real W = cs.specimen.width;
 
   // Bars (MODEL.md §4.1–4.2): one straight bar per level across the full width.
   for (std::size_t k = 0; k < b.levels.size(); ++k) {
@@ -82,24 +107,32 @@ std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
   if (b.bond != BondKind::None) {
     const Real K = bond_factor(b);
     const std::vector<Index> elem = select_link_elements(w.P, m->frame, b.hole_diameter);
+    const bool per_length = b.link_stiffness == LinkStiffness::PerLength;
+    const std::vector<Real> trib = per_length ? link_tributary_lengths(w.P, m->frame, elem) : std::vector<Real>{};
     for (std::size_t i = 0; i < elem.size(); ++i) {
       const Index e = elem[i];
       if (e == kNone) continue;
       const FrameSection& s = m->frame.sections[m->frame.elements.section[e]];
       m->link.add(static_cast<Index>(i), e,
-                  make_bar_interface_params(s.E * s.A, s.E * s.I, m->frame.elements.L0[e], K,
-                                            b.tau_b, s.d, s.n_bars, w.P.r[i]));
+                  per_length ? make_bar_interface_params_per_length(b.grout_modulus, b.grout_poisson, s.d,
+                                                                    s.n_bars, b.hole_diameter, trib[i],
+                                                                    b.tau_b, w.P.r[i])
+                             : make_bar_interface_params(s.E * s.A, s.E * s.I, m->frame.elements.L0[e], K,
+                                                         b.tau_b, s.d, s.n_bars, w.P.r[i]));
     }
   }
   m->link.build_node_index(m->frame);
 
   // End plates (§4.4): a wall per bar end, its inner face through the end node, and a
   // frictional plate contact for every Laguerre boundary piece of that face overlapping the
-  // plate's height band, with A_c = overlap × t and h = the centre's distance to the face.
+  // plate's height band, with A_c = overlap × B and h = the centre's distance to the face.
+  // B is the level's bearing width out of the plane, plate_bearing_width: the n real plates
+  // of the level side by side, never more than the modelled thickness t.
   if (b.plates) {
     for (Index bar = 0; bar < static_cast<Index>(m->frame.bars.size()); ++bar) {
       const FrameBar& fb = m->frame.bars[bar];
       const Real y = m->level_heights[bar];
+      const Real B = plate_bearing_width(cs, static_cast<std::size_t>(bar));
       for (std::uint8_t side = 0; side < 2; ++side) {
         const Index node = side == 0 ? fb.first_node : fb.first_node + fb.n_nodes - 1;
         if (w.walls.size() >= 255)
@@ -110,7 +143,8 @@ std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
         pl.n0 = side == 0 ? V2{-1.0, 0.0} : V2{1.0, 0.0};
         const Index wall = static_cast<Index>(w.walls.size());
         w.walls.push_back(pl);
-        const Real mass = b.steel_density * b.plate_height * b.plate_thickness * t;
+        // The steel of the level's plates: the same width B as their bearing.
+        const Real mass = b.steel_density * b.plate_height * b.plate_thickness * B;
         const Real inertia = mass * (b.plate_height * b.plate_height + b.plate_thickness * b.plate_thickness) / 12 +
                              mass * 0.25 * b.plate_thickness * b.plate_thickness;
         PlateStore& P = m->plates;
@@ -138,7 +172,7 @@ std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
           C.p[i] = e.p;
           C.wall[i] = static_cast<std::uint8_t>(wall);
           C.type[i] = ContactType::Plate;
-          C.A[i] = (c - a) * t;
+          C.A[i] = (c - a) * B;
           C.h0[i] = h0;
           C.xc[i] = side == 0 ? 0.0 : W;
           C.yc[i] = yp;
@@ -310,13 +344,45 @@ void FrameModule::integrate_omp(World& w, double damping, double dt) {
   sync_plates(w);
 }
 
-std::vector<BarRow> FrameModule::bar_rows(const World&) const {
+std::vector<BarProfileRow> FrameModule::bar_profile() const {
+  std::vector<BarProfileRow> rows;
+  rows.reserve(static_cast<std::size_t>(frame.elements.size()));
+  const FrameElements& el = frame.elements;
+  const FrameNodes& n = frame.nodes;
+  for (std::size_t b = 0; b < frame.bars.size(); ++b) {
+    const FrameBar& fb = frame.bars[b];
+    for (Index k = 0; k < fb.n_elements; ++k) {
+      const Index e = fb.first_element + k;
+      const FrameSection& s = frame.sections[el.section[e]];
+      const FrameElementHistory& h = el.hist[e];
+      const Real M = 0.5 * (h.M_j - h.M_i);     // mid-element, as the VTK moment
+      const Real W_el = s.I / (0.5 * s.d);      // n π d³/32 for the lumped section
+      rows.push_back({static_cast<int>(b) + 1, static_cast<int>(k) + 1, 0.5 * (n.x[el.ni[e]] + n.x[el.nj[e]]),
+                      h.N * 1e-3, M * 1e-3, h.N / s.A * 1e-6,
+                      (std::fabs(h.N) / s.A + std::fabs(M) / W_el) * 1e-6});
+    }
+  }
+  return rows;
+}
+
+std::vector<BarRow> FrameModule::bar_rows(const World& w) const {
   std::vector<BarRow> rows;
+  const std::vector<BarProfileRow> prof = bar_profile();
+  // The vertical load σ_v W t is the top platen's reaction (Solver::stress × W t).
+  const Real load = w.walls.size() > kTopPlaten ? w.walls[kTopPlaten].F.y : 0.0;
   for (std::size_t b = 0; b < frame.bars.size(); ++b) {
     const FrameBar& fb = frame.bars[b];
     const Index e = fb.first_element + fb.n_elements / 2;  // mid-span (10 of 20)
     const FrameSection& s = frame.sections[frame.elements.section[e]];
-    rows.push_back({static_cast<int>(b) + 1, level_heights[b], frame.elements.hist[e].N / s.A * 1e-6});
+    const Real N = frame.elements.hist[e].N;
+    BarRow r{static_cast<int>(b) + 1, level_heights[b], N / s.A * 1e-6};
+    for (Index k = 0; k < fb.n_elements; ++k) {
+      const BarProfileRow& p = prof[static_cast<std::size_t>(fb.first_element + k)];
+      r.max_axial_stress_MPa = std::max(r.max_axial_stress_MPa, std::fabs(p.axial_stress_MPa));
+      r.max_fibre_stress_MPa = std::max(r.max_fibre_stress_MPa, p.extreme_fibre_stress_MPa);
+    }
+    r.sum_N_over_load = load != 0 ? N / load : 0.0;
+    rows.push_back(r);
   }
   return rows;
 }

@@ -92,11 +92,37 @@ struct PlateStore {
   }
 };
 
-/// One row of bars.csv (CASES.md §4): the mid-span element's axial stress of one level.
+/// One row of bars.csv: one level. The first three are the original contract (the
+/// mid-span element's axial stress, tension > 0); the rest summarise the whole bar
+/// (FrameModule::bar_profile) and the level's share of the load.
 struct BarRow {
   int level;
   double height_m;
   double axial_stress_MPa;
+  double max_axial_stress_MPa = 0;  ///< largest |N|/A over the bar's elements
+  double max_fibre_stress_MPa = 0;  ///< largest extreme-fibre stress over the elements
+  /// Mid-span N of this level / the current vertical load on the top platen, σ_v W t (the
+  /// top platen's reaction, compression > 0); 0 while that load is exactly 0. Its sum over
+  /// the levels of one step, Σ N / (σ_v W t), is how much of the applied load the ties
+  /// carry as tension (hence the name).
+  double sum_N_over_load = 0;
+};
+
+/// One row of bar_profile.csv: one element of one level, sampled at its mid-point.
+/// Element forces: N is constant along the element; the bending moment is linear between
+/// the end values and is reported at mid-element, M = (M_j − M_i)/2 with the local end
+/// moments M_i, M_j counter-clockwise on the element (the VTK "moment"; > 0 when the
+/// fibres on the −y side of a bar along +x are in tension). The extreme fibre uses the
+/// elastic modulus of the lumped section, W_el = I/(d/2) = n π d³/32:
+///     σ_fibre = |N|/A + |M|/W_el   (≥ 0, the larger fibre stress in magnitude);
+/// at mid-element, so a peak at a node reads at most |V| L_e/2 / W_el low.
+struct BarProfileRow {
+  int level;        ///< 1-based, as bars.csv
+  int element;      ///< 1-based within the bar, from the x = 0 end
+  double x_mid_m;   ///< current x of the element's mid-point
+  double N_kN, M_kNm;
+  double axial_stress_MPa;          ///< N/A, tension > 0
+  double extreme_fibre_stress_MPa;  ///< |N|/A + |M|/W_el
 };
 
 /// Concrete class (no calls): its stores are public members declared below the
@@ -121,6 +147,10 @@ class FrameModule {
   /// Validates the [bars] keys that depend on each other or on the specimen (list lengths,
   /// levels inside the height); throws InputError naming the key. Called by build().
   static void validate(const Case& cs);
+  /// Out-of-plane width (m) on which the end plates of bar LEVEL (0-based) bear:
+  /// min(t, per_level × bars.plate_width). A plate contact's area is its length along the
+  /// face × this width, which sets its stiffness Ē A_c/h, forces, energy and bounds.
+  static Real plate_bearing_width(const Case& cs, std::size_t level);
 
   void sync_plates(World& w);
   void forces_omp(World& w);
@@ -129,6 +159,8 @@ class FrameModule {
 
   /// Monitors and output.
   std::vector<BarRow> bar_rows(const World& w) const;
+  /// Every element of every level, level by level (output rows only: not in the step).
+  std::vector<BarProfileRow> bar_profile() const;
   std::size_t links() const;
   double kinetic_energy() const;
   double strain_energy() const;      ///< elements + links, J

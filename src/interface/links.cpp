@@ -1,8 +1,10 @@
 // Bar–particle links; see links.hpp (MODEL.md §4.3, §4.5).
 #include "interface/links.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace pm2d {
 
@@ -66,6 +68,46 @@ std::vector<Index> select_link_elements(const ParticleStore& P, const FrameStore
     }
   }
   return elem;
+}
+
+std::vector<Real> link_tributary_lengths(const ParticleStore& P, const FrameStore& fs,
+                                         const std::vector<Index>& elem) {
+  std::vector<Real> trib(elem.size(), 0.0);
+  const FrameNodes& n = fs.nodes;
+  for (const FrameBar& bar : fs.bars) {
+    const Index a = bar.first_node, b = bar.first_node + bar.n_nodes - 1;
+    const V2 xa{n.x[a], n.y[a]};
+    const V2 d = V2{n.x[b], n.y[b]} - xa;
+    const Real Lbar = norm(d);
+    const V2 t = (1 / Lbar) * d;
+    std::vector<std::pair<Real, Real>> iv;  // claimed intervals, clipped to the bar
+    std::vector<std::size_t> mine;
+    Real claimed = 0;
+    for (std::size_t i = 0; i < elem.size(); ++i) {
+      const Index e = elem[i];
+      if (e == kNone || e < bar.first_element || e >= bar.first_element + bar.n_elements) continue;
+      const Real s = dot(V2{P.x[i], P.y[i]} - xa, t);
+      iv.emplace_back(std::clamp<Real>(s - P.r[i], 0, Lbar), std::clamp<Real>(s + P.r[i], 0, Lbar));
+      mine.push_back(i);
+      claimed += 2 * P.r[i];
+    }
+    if (mine.empty()) continue;
+    std::sort(iv.begin(), iv.end());
+    Real linked = 0, lo = iv[0].first, hi = iv[0].second;
+    for (const auto& [u, v] : iv) {
+      if (u > hi) {
+        linked += hi - lo;
+        lo = u;
+        hi = v;
+      } else {
+        hi = std::max(hi, v);
+      }
+    }
+    linked += hi - lo;
+    const Real scale = linked / claimed;
+    for (const std::size_t i : mine) trib[i] = 2 * P.r[i] * scale;
+  }
+  return trib;
 }
 
 namespace {

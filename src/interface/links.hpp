@@ -66,6 +66,18 @@ struct LinkStore {
 std::vector<Index> select_link_elements(const ParticleStore& P, const FrameStore& fs,
                                         Real hole_diameter);
 
+/// Tributary lengths of per-length links (bars.link_stiffness = "per-length"), per
+/// particle (0 for an unlinked one), from the selection ELEM of select_link_elements.
+/// [choice] Each linked particle first claims its diameter 2R along its bar, as the bond
+/// plateau does; where the reach band R + D_hole/2 is wider than the particles, several
+/// particles stack across the bar at the same abscissa and those claims add up to several
+/// times the bar length. So the claims of each bar are scaled to its linked length
+///     L_linked = |∪ [s_i − R_i, s_i + R_i] ∩ [0, L_bar]|   (s_i: projection on the axis)
+/// L_trib,i = 2R_i · L_linked / Σ 2R_j: the shares sum to exactly L_linked (the bar
+/// length inside linked particles, ≈ L_bar in a dense packing), whatever the radii.
+std::vector<Real> link_tributary_lengths(const ParticleStore& P, const FrameStore& fs,
+                                         const std::vector<Index>& elem);
+
 /// One link, one step: updates its springs (kernels/bar_interface.hpp), adds its load to
 /// its particle (the caller guarantees no other thread writes that particle), stores the
 /// node shares in the link's columns and tallies the slip work of the bond plateau.

@@ -195,9 +195,15 @@ const std::vector<Desc>& keys() {
       PM2D_KEY(bars.K, kNonNeg, "interface stiffness factor K; 0: from bars.bond"),
       PM2D_KEY(bars.hole_diameter, kNonNeg, "m, drilled hole D_hole (link selection)"),
       PM2D_KEY(bars.tau_b, kPositive, "Pa, bond strength (axial plateau)"),
+      PM2D_ENUM(bars.link_stiffness, "link springs: element = K × the linked element's stiffness per link; per-length = "
+                "grout annulus bond per unit bar length × each link's share of the bar (bars.K unused)",
+                "element", "per-length"),
+      PM2D_KEY(bars.grout_modulus, kPositive, "Pa, grout Young's modulus E_g (per-length links; 10 GPa: pozzolanic micro-mortar)"),
+      PM2D_KEY(bars.grout_poisson, between(0, 0.49), "grout Poisson ratio, G_g = E_g/(2(1+ν)) (per-length links)"),
       PM2D_KEY(bars.plates, kAny, "rigid end plates at both bar ends"),
       PM2D_KEY(bars.plate_height, kPositive, "m, plate extent along the height"),
       PM2D_KEY(bars.plate_thickness, kPositive, "m, plate thickness"),
+      PM2D_KEY(bars.plate_width, kPositive, "m, out-of-plane width of one plate; a level bears on min(t, per_level × width)"),
       PM2D_KEY(bars.steel_density, kPositive, "kg/m³, bars and plates (real-mass mode)"),
   };
   return k;

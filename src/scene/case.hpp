@@ -117,6 +117,12 @@ struct CheckpointSection {
 /// none = no interface (the bars act through the end plates only).
 enum class BondKind : std::uint8_t { Strong, Weak, None };
 
+/// How the link springs are sized (bars.link_stiffness): Element = K × the linked
+/// element's own stiffness per link (the original model); PerLength = a grout bond per unit bar
+/// length times each link's share of the bar (FrameModule::build), so that the bar's total
+/// bond stiffness does not grow with the number of particles it links.
+enum class LinkStiffness : std::uint8_t { Element, PerLength };
+
 /// Steel connectors (MODEL.md §4). Levels are heights from the base (m); per_level[k] bars
 /// of diameter d are lumped into the section of level k. Empty levels: no bars.
 struct BarsSection {
@@ -130,9 +136,13 @@ struct BarsSection {
   double K = 0;                 ///< interface factor override; 0: from bond
   double hole_diameter = 0.016; ///< m, D_hole
   double tau_b = 2.0e6;         ///< Pa, bond strength
+  LinkStiffness link_stiffness = LinkStiffness::Element;
+  double grout_modulus = 10e9;  ///< Pa, Young's modulus E_g of the grout (per-length links)
+  double grout_poisson = 0.2;   ///< ν_g of the grout: G_g = E_g / (2(1 + ν_g))
   bool plates = true;           ///< end plates (MODEL.md §4.4)
   double plate_height = 0.10;   ///< m, along the wall height
   double plate_thickness = 0.05;  ///< m
+  double plate_width = 0.10;    ///< m, out-of-plane width of one plate (one per bar)
   double steel_density = 7850;  ///< kg/m³ (real-mass mode)
 };
 

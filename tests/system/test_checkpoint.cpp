@@ -115,6 +115,19 @@ std::vector<std::string> bar_args(const fs::path& out, std::vector<std::string> 
   return a;
 }
 
+/// The cells of a CSV text, row by row (header first).
+std::vector<std::vector<std::string>> csv_cells(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
 std::string summary_key(const fs::path& dir, const std::string& key) {
   const std::string s = slurp(dir / "summary.json");
   std::smatch m;
@@ -122,13 +135,15 @@ std::string summary_key(const fs::path& dir, const std::string& key) {
   return m[1];
 }
 
-/// Everything a resumed run must reproduce: final hash, curve, VTK series and last frame.
+/// Everything a resumed run must reproduce: final hash, curve, VTK series and last frame,
+/// and mechanism.csv (computed from the state at each row: it shows a resumed state that
+/// differs anywhere in the contacts' history, not only in what curve.csv sums).
 struct Outcome {
-  std::string hash, curve, pvd, last_frame;
+  std::string hash, curve, pvd, last_frame, mechanism;
 };
 Outcome outcome(const fs::path& dir) {
   return {summary_key(dir, "state_hash"), slurp(dir / "curve.csv"), slurp(dir / "vtk" / "particles.pvd"),
-          slurp(dir / "vtk" / "particles_000004.vtu")};
+          slurp(dir / "vtk" / "particles_000004.vtu"), slurp(dir / "mechanism.csv")};
 }
 void expect_same(const Outcome& a, const Outcome& b) {
   EXPECT_FALSE(a.hash.empty());
@@ -137,6 +152,10 @@ void expect_same(const Outcome& a, const Outcome& b) {
   EXPECT_EQ(a.pvd, b.pvd);
   EXPECT_FALSE(a.last_frame.empty());
   EXPECT_TRUE(a.last_frame == b.last_frame) << "last VTK frame differs";
+  // One mechanism.csv row per curve.csv row, byte for byte as the uninterrupted run's.
+  EXPECT_EQ(std::count(a.mechanism.begin(), a.mechanism.end(), '\n'), std::count(a.curve.begin(), a.curve.end(), '\n'));
+  EXPECT_TRUE(a.mechanism == b.mechanism) << "mechanism.csv differs:\n--- uninterrupted\n" << a.mechanism
+                                          << "--- resumed\n" << b.mechanism;
 }
 
 /// Every file of DIR with its content (to show that a failed resume changed nothing).
@@ -223,7 +242,7 @@ TEST(CheckpointLayout, Guards) {
   // Not field-table stores, so their members are listed by hand in checkpoint_sections.cpp
   // and run.cpp: a changed size means a member to add there (then update the number here).
   EXPECT_EQ(sizeof(Wall), 176u) << "Wall changed: add the new member to write_walls/read_walls";
-  EXPECT_EQ(sizeof(World) - sizeof(Case), 1592u)
+  EXPECT_EQ(sizeof(World) - sizeof(Case), 1704u)  // AssemblyStats::layout is derived: assemble() redoes it on resume
       << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
   EXPECT_EQ(sizeof(Solver), 680u)
       << "Solver changed: if the new member is run state, add it to SolverState (io/checkpoint.hpp)";
@@ -604,9 +623,22 @@ TEST_F(Checkpoint, ReinforcedSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupte
   EXPECT_EQ(std::count(bars.begin(), bars.end(), '\n'), std::count(curve.begin(), curve.end(), '\n'));
   ASSERT_GT(std::count(bars.begin(), bars.end(), '\n'), 20);
   std::set<std::string> stresses;
-  std::istringstream lines(bars);
-  for (std::string line; std::getline(lines, line);) stresses.insert(line.substr(line.rfind(',') + 1));
+  const auto bar_cells = csv_cells(bars);
+  ASSERT_EQ(bar_cells[0].size(), 8u);
+  EXPECT_EQ(bar_cells[0][4], "axial_stress_MPa") << "the original five columns come first";
+  for (std::size_t i = 1; i < bar_cells.size(); ++i) stresses.insert(bar_cells[i][4]);
   EXPECT_GT(stresses.size(), 10u) << bars;
+  // bar_profile.csv: 20 element rows per bars.csv row, at the same steps; its mid-span
+  // element (11 of 20) is bars.csv's axial stress, digit for digit.
+  const std::string profile = slurp(r / "bar_profile.csv");
+  const auto prof_cells = csv_cells(profile);
+  ASSERT_EQ(prof_cells.size() - 1, 20 * (bar_cells.size() - 1));
+  for (std::size_t i = 1; i < bar_cells.size(); ++i) {
+    const auto& mid = prof_cells[1 + 20 * (i - 1) + 10];
+    EXPECT_EQ(mid[0], bar_cells[i][0]) << "step of row " << i;
+    EXPECT_EQ(mid[3], "11");
+    EXPECT_EQ(mid[7], bar_cells[i][4]) << "mid-span axial stress of row " << i;
+  }
 
   ASSERT_EQ(run_pm2d(bar_args(stopped, {"--stop-after-step", "600"}), kRoot / "bars-stopped.log"), 3)
       << slurp(kRoot / "bars-stopped.log");
@@ -623,6 +655,8 @@ TEST_F(Checkpoint, ReinforcedSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupte
     EXPECT_TRUE(slurp(d / "curve.csv") == curve) << "curve.csv differs";
     EXPECT_TRUE(slurp(d / "bars.csv") == bars) << "bars.csv differs:\n--- uninterrupted\n" << bars << "--- resumed\n"
                                                << slurp(d / "bars.csv");
+    EXPECT_TRUE(slurp(d / "bar_profile.csv") == profile) << "bar_profile.csv differs";
+    EXPECT_TRUE(slurp(d / "mechanism.csv") == slurp(r / "mechanism.csv")) << "mechanism.csv (bar-level column) differs";
     for (const char* f : {"vtk/bars.pvd", "vtk/plates.pvd", "vtk/particles.pvd", "vtk/bars_000004.vtu",
                           "vtk/plates_000004.vtu"}) {
       EXPECT_FALSE(slurp(r / f).empty()) << f;
@@ -645,6 +679,27 @@ TEST_F(Checkpoint, ReinforcedSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupte
   ASSERT_EQ(run_pm2d({"resume", c.string(), "--threads", "2", "--quiet"}, kRoot / "bars-crashed.log"), 0)
       << slurp(kRoot / "bars-crashed.log");
   expect_as_ref(c);
+  // A run begun before bars.csv had its whole-bar columns (five columns, no bar_profile.csv)
+  // continues its file in the layout it began with.
+  {
+    auto five = [](const std::string& text) {
+      std::string out;
+      for (const auto& row : csv_cells(text)) {
+        for (std::size_t k = 0; k < 5; ++k) out += (k ? "," : "") + row[k];
+        out += "\n";
+      }
+      return out;
+    };
+    const fs::path old = kRoot / "bars-legacy";
+    fs::copy(stopped, old, fs::copy_options::recursive);
+    std::ofstream(old / "bars.csv", std::ios::trunc) << five(slurp(stopped / "bars.csv"));
+    fs::remove(old / "bar_profile.csv");
+    ASSERT_EQ(run_pm2d({"resume", old.string(), "--threads", "2", "--quiet"}, kRoot / "bars-legacy.log"), 0)
+        << slurp(kRoot / "bars-legacy.log");
+    EXPECT_EQ(summary_key(old, "state_hash"), hash);
+    EXPECT_TRUE(slurp(old / "bars.csv") == five(bars)) << slurp(old / "bars.csv");
+    EXPECT_FALSE(fs::exists(old / "bar_profile.csv"));
+  }
   // Run again over the reference: bars.csv is replaced, not appended to.
   ASSERT_EQ(run_pm2d(bar_args(r, {"--overwrite"}), kRoot / "bars-again.log"), 0) << slurp(kRoot / "bars-again.log");
   expect_as_ref(r);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <set>
 
@@ -523,4 +524,276 @@ TEST(Connectors, OutputsBarRowsAndVtk) {
   ASSERT_EQ(files, (std::vector<std::string>{"bars_000200.vtu", "plates_000200.vtu"}));
   for (const auto& f : files) EXPECT_GT(std::filesystem::file_size(dir + "/" + f), 500u);
   std::filesystem::remove_all(dir);
+}
+
+// ---- end plates of their real out-of-plane width (bars.plate_width) ----------------------
+
+namespace {
+/// Σ A_c and Σ k_n = Ē A_c/h over the contacts of plate K.
+std::pair<double, double> plate_area_and_kn(const Reinforced& r, Index k) {
+  const ContactMaterial& mat = r.w.cs.material(ContactType::Plate);
+  double A = 0, kn = 0;
+  for (std::size_t i = 0; i < r.w.WC.size(); ++i)
+    if (r.w.WC.wall[i] == r.fm->plates.wall[k]) {
+      A += r.w.WC.A[i];
+      kn += mat.E_bar * r.w.WC.A[i] / r.w.WC.h0[i];
+    }
+  return {A, kn};
+}
+}  // namespace
+
+// A level of n plates of width b bears on B = min(t, n b): the plate contacts' areas, their
+// normal stiffness, the plate bounds and the density-scaled mass of the end node all scale
+// with B; once n b reaches t they stay at t.
+TEST(Connectors, PlateStiffnessScalesWithPlateWidth) {
+  auto build = [](int n, double width) {
+    Case cs = block_case(BondKind::None, true);  // t = 0.05 m
+    cs.bars.per_level = {n};
+    cs.bars.plate_width = width;
+    return std::make_unique<Reinforced>(cs);
+  };
+  const double t = block_case(BondKind::None, true).specimen.thickness;
+  const auto a = build(1, 0.01), b = build(1, 0.02), c = build(2, 0.01);
+  const auto full = build(2, 0.10), wider = build(2, 0.50), exact = build(1, t);
+  const double h = a->w.cs.bars.plate_height;
+  for (Index k = 0; k < 2; ++k) {
+    const auto [Aa, ka] = plate_area_and_kn(*a, k);
+    const auto [Ab, kb] = plate_area_and_kn(*b, k);
+    EXPECT_NEAR(Aa, h * 0.01, 1e-12) << "the face pieces tile the plate band × B";
+    EXPECT_NEAR(kb / ka, 2.0, 1e-12) << "k_n ratio = width ratio (n b < t), plate " << k;
+    EXPECT_NEAR(b->fm->plates.k_t[k] / a->fm->plates.k_t[k], 2.0, 1e-12);
+    EXPECT_NEAR(b->fm->plates.k_r[k] / a->fm->plates.k_r[k], 2.0, 1e-12);
+    // The plate bound reached its node, and through it the node's mass.
+    const Index node = a->fm->plates.node[k];
+    EXPECT_NEAR(b->fm->frame.nodes.k_t[node] - a->fm->frame.nodes.k_t[node], a->fm->plates.k_t[k],
+                1e-9 * a->fm->plates.k_t[k]);
+    EXPECT_GT(b->fm->node_tally.m[node], a->fm->node_tally.m[node]);
+    // Two plates of b = one of 2b: the bearing is the level's total width.
+    EXPECT_NEAR(plate_area_and_kn(*c, k).second, kb, 1e-9 * kb);
+    // t-limited: 2 × 0.10 m and 2 × 0.50 m both bear on t.
+    const auto [Af, kf] = plate_area_and_kn(*full, k);
+    EXPECT_NEAR(Af, h * t, 1e-12);
+    EXPECT_EQ(kf, plate_area_and_kn(*wider, k).second);
+    EXPECT_EQ(kf, plate_area_and_kn(*exact, k).second);
+    EXPECT_NEAR(kf / ka, t / 0.01, 1e-9);
+    EXPECT_NEAR(full->fm->plates.mass[k] / a->fm->plates.mass[k], t / 0.01, 1e-12);
+  }
+  // The study walls: t = 0.80 m, two 0.10 m plates per level bear on 0.20 m.
+  const Case l2 = load_case(case_path("walls/l2-sb.toml"));
+  EXPECT_EQ(l2.bars.plate_width, 0.10);
+  for (std::size_t k = 0; k < l2.bars.levels.size(); ++k)
+    EXPECT_DOUBLE_EQ(FrameModule::plate_bearing_width(l2, k), 0.20);
+  Case old = l2;
+  old.bars.plate_width = old.specimen.thickness;  // the full-thickness plates of earlier results
+  EXPECT_EQ(FrameModule::plate_bearing_width(old, 0), old.specimen.thickness);
+}
+
+// ---- link stiffness options (bars.link_stiffness) ----------------------------------------
+
+namespace {
+double sum_ka(const FrameModule& fm) {
+  double s = 0;
+  for (Index l = 0; l < fm.link.size(); ++l) s += fm.link.prm[l].k_a;
+  return s;
+}
+}  // namespace
+
+// "element" is the original model: the option set explicitly changes not one bit, of the link
+// parameters or of a run's state; "per-length" does change the run (so the comparison can fail).
+TEST(Connectors, ElementLinkStiffnessIsTheDefaultBitForBit) {
+  Case base = block_case(BondKind::Strong, true);
+  ASSERT_EQ(base.bars.link_stiffness, LinkStiffness::Element);
+  auto run = [](Case cs, int steps) {
+    cs.loading.rate = 1e-6;
+    Reinforced r(cs);
+    prescribe(*r.fm, right_end(*r.fm), 2e-8, 1e-9, 0.0);
+    for (int s = 0; s < steps; ++s) r.step();
+    return r.hash();
+  };
+  Case expl = base, pl = base;
+  expl.bars.link_stiffness = LinkStiffness::Element;
+  pl.bars.link_stiffness = LinkStiffness::PerLength;
+  Reinforced r(expl);
+  for (Index l = 0; l < r.fm->link.size(); ++l) {
+    const Index e = r.fm->link.e[l];
+    const FrameSection& s = r.fm->frame.sections[r.fm->frame.elements.section[e]];
+    const BarInterfaceParams want = make_bar_interface_params(s.E * s.A, s.E * s.I, r.fm->frame.elements.L0[e], 1000.0,
+                                                              base.bars.tau_b, s.d, s.n_bars, r.w.P.r[r.fm->link.p[l]]);
+    EXPECT_EQ(std::memcmp(&want, &r.fm->link.prm[l], sizeof want), 0) << "link " << l;
+  }
+  const std::string h = run(base, 300);
+  EXPECT_EQ(run(expl, 300), h);
+  EXPECT_NE(run(pl, 300), h);
+}
+
+// "per-length": Σ k_a over a bar's links = k_bond × the linked length, whatever the particle
+// radii (a packing twice as fine links about 3× as many particles and keeps the total, where
+// "element" multiplies it); each link's springs follow the annulus closed forms; and the
+// link bounds reach the particles' and nodes' masses exactly as the "element" ones do.
+TEST(Connectors, PerLengthLinkStiffnessIsIndependentOfTheParticles) {
+  auto make = [](LinkStiffness ls, double scale) {
+    Case cs = block_case(BondKind::Strong, true);
+    cs.bars.link_stiffness = ls;
+    cs.specimen.radius_min *= scale;
+    cs.specimen.radius_max *= scale;
+    return std::make_unique<Reinforced>(cs);
+  };
+  const auto coarse = make(LinkStiffness::PerLength, 1.0), fine = make(LinkStiffness::PerLength, 0.5);
+  const BarsSection& b = coarse->w.cs.bars;
+  const double n = b.per_level[0], d = b.diameter, a = 0.5 * (b.hole_diameter - d);
+  const double G = b.grout_modulus / (2 * (1 + b.grout_poisson));
+  const double k_bond = G * M_PI * d * n / a;
+  EXPECT_NEAR(bar_bond_stiffness_per_length(b.grout_modulus, b.grout_poisson, d, n, b.hole_diameter), k_bond,
+              1e-12 * k_bond);
+  const double L = coarse->w.cs.specimen.width;
+  for (const Reinforced* r : {coarse.get(), fine.get()}) {
+    const FrameModule& fm = *r->fm;
+    double sum_2R = 0, sum_ka_ = 0;
+    for (Index l = 0; l < fm.link.size(); ++l) {
+      const BarInterfaceParams& p = fm.link.prm[l];
+      const double R = r->w.P.r[fm.link.p[l]];
+      const double L_trib = p.k_a / k_bond;
+      sum_2R += 2 * R;
+      sum_ka_ += p.k_a;
+      EXPECT_NEAR(p.k_t, b.grout_modulus * d * n / a * L_trib, 1e-9 * p.k_t) << "bearing of the annulus";
+      EXPECT_NEAR(p.k_r, p.k_t * L_trib * L_trib / 12, 1e-9 * p.k_r) << "∫ k_t/L s² ds";
+      EXPECT_DOUBLE_EQ(p.Fa_max, b.tau_b * M_PI * d * n * 2 * R) << "the bond plateau is unchanged";
+    }
+    // The linked length is at most the bar, and nearly all of it in a dense packing; the
+    // particles' own claims 2R add up to several bar lengths (the reach band R + D_hole/2 is
+    // wider than the particles), which is what "element"-style sizing would sum.
+    const double linked = sum_ka_ / k_bond;
+    std::printf("per-length: %d links, linked %.4f m of %.3f m, Σ2R %.4f m, Σk_a %.4e N/m\n",
+                static_cast<int>(fm.link.size()), linked, L, sum_2R, sum_ka_);
+    EXPECT_LE(linked, L * (1 + 1e-12));
+    EXPECT_GT(linked, 0.97 * L);
+    EXPECT_GT(sum_2R, 1.5 * L);
+  }
+  EXPECT_GT(fine->fm->link.size(), 2 * coarse->fm->link.size());
+  EXPECT_NEAR(sum_ka(*fine->fm) / sum_ka(*coarse->fm), 1.0, 0.03);
+  // "element" grows with the count of links (the check can fail).
+  const auto ec = make(LinkStiffness::Element, 1.0), ef = make(LinkStiffness::Element, 0.5);
+  EXPECT_GT(sum_ka(*ef->fm) / sum_ka(*ec->fm), 2.0);
+
+  // Bounds: against the same scene without links, each linked particle's bound grew by
+  // exactly the link's 2(k_a + k_t) and the nodes' by the link node sides.
+  Case nb = coarse->w.cs;
+  nb.bars.bond = BondKind::None;
+  const Reinforced none(nb);
+  const FrameModule& fm = *coarse->fm;
+  for (Index l = 0; l < fm.link.size(); ++l) {
+    const Index p = fm.link.p[l];
+    const double want = 2 * (fm.link.prm[l].k_a + fm.link.prm[l].k_t);
+    EXPECT_NEAR(coarse->w.P.k_t[p] - none.w.P.k_t[p], want, 1e-9 * coarse->w.P.k_t[p]) << "particle " << p;
+  }
+  for (Index k = 0; k < fm.frame.nodes.size(); ++k)
+    EXPECT_GT(fm.frame.nodes.k_t[k], none.fm->frame.nodes.k_t[k]) << "node " << k;
+}
+
+// A compression with per-length links stays stable and quasi-static under density scaling,
+// and its energy balance closes.
+TEST(Connectors, PerLengthLinksStableUnderDensityScaling) {
+  Case cs = block_case(BondKind::Strong, true);
+  cs.bars.link_stiffness = LinkStiffness::PerLength;
+  Reinforced r(cs);
+  r.w.walls[kTopPlaten].rot_free = false;
+  for (int s = 0; s < 6000; ++s) r.step();
+  EXPECT_EQ(r.fm->non_finite(), "");
+  EXPECT_LT(r.kinetic(), 1e-2 * r.strain());
+  const double bal = r.kinetic() + r.strain() + r.damping() + r.dissipated();
+  EXPECT_LT(std::fabs(r.external() - bal), 1e-3 * r.external());
+}
+
+TEST(Connectors, PerLengthValidationNamesTheKey) {
+  Case cs = block_case(BondKind::Strong, true);
+  cs.bars.link_stiffness = LinkStiffness::PerLength;
+  auto message = [](const Case& c) {
+    try {
+      FrameModule::validate(c);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message(cs), "");
+  Case a = cs;
+  a.bars.hole_diameter = a.bars.diameter;  // no annulus
+  EXPECT_NE(message(a).find("bars.hole_diameter"), std::string::npos) << message(a);
+  Case k = cs;
+  k.bars.K = 10;
+  EXPECT_NE(message(k).find("bars.K"), std::string::npos) << message(k);
+  Case none = a;
+  none.bars.bond = BondKind::None;  // no links, nothing to size
+  EXPECT_EQ(message(none), "");
+}
+
+// ---- the whole bar profile ---------------------------------------------------------------
+
+// A bar pulled axially (no bond, no plates) is in pure tension: every element's extreme
+// fibre stress is its axial stress, and bars.csv's mid-span stress is the profile's.
+TEST(Connectors, BarProfileOfPureTensionIsAxial) {
+  Reinforced r(block_case(BondKind::None, false));
+  hold_platens(r);
+  FrameModule& fm = *r.fm;
+  prescribe(fm, fm.frame.bars[0].first_node, 0.0);
+  prescribe(fm, right_end(fm), 1e-8);
+  for (int s = 0; s < 300; ++s) r.step();
+  const auto prof = fm.bar_profile();
+  ASSERT_EQ(prof.size(), 20u);
+  for (std::size_t e = 0; e < prof.size(); ++e) {
+    EXPECT_EQ(prof[e].level, 1);
+    EXPECT_EQ(prof[e].element, static_cast<int>(e) + 1);
+    EXPECT_GT(prof[e].axial_stress_MPa, 0.0);
+    EXPECT_EQ(prof[e].M_kNm, 0.0);
+    EXPECT_EQ(prof[e].extreme_fibre_stress_MPa, prof[e].axial_stress_MPa);
+    EXPECT_NEAR(prof[e].x_mid_m, 0.5 * (fm.frame.nodes.x[e] + fm.frame.nodes.x[e + 1]), 1e-15);
+  }
+  const auto rows = fm.bar_rows(r.w);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].axial_stress_MPa, prof[10].axial_stress_MPa);
+  EXPECT_EQ(rows[0].max_fibre_stress_MPa, rows[0].max_axial_stress_MPa);
+  double mx = 0;
+  for (const auto& p : prof) mx = std::max(mx, std::fabs(p.axial_stress_MPa));
+  EXPECT_EQ(rows[0].max_axial_stress_MPa, mx);
+}
+
+// The bar bent to a circular arc of curvature κ and stretched by ε along it (nodes on the
+// arc, each turned with the arc's tangent): every element carries N = EAε and M = EIκ (to
+// O(κ²L_e²) and O(ε)), so the extreme fibre is Eε + Eκ d/2 = N/A + M/W_el with
+// W_el = I/(d/2); and the level's tie ratio is the mid-span N over the platen load.
+TEST(Connectors, BarProfileOfBendingPlusTension) {
+  Reinforced r(block_case(BondKind::None, false));
+  FrameModule& fm = *r.fm;
+  const double eps = 1e-4, kappa = 0.08;  // 20 MPa + 96 MPa: elastic
+  FrameNodes& n = fm.frame.nodes;
+  const double x0 = fm.node_tally.x0[0], y0 = fm.node_tally.y0[0];
+  for (Index k = 0; k < n.size(); ++k) {
+    const double phi = kappa * (1 + eps) * (fm.node_tally.x0[k] - x0);  // arc length × κ
+    n.x[k] = x0 + std::sin(phi) / kappa;
+    n.y[k] = y0 + (1 - std::cos(phi)) / kappa;
+    n.th[k] = phi;
+  }
+  module_forces_only(r);
+  const FrameSection& s = fm.frame.sections[0];
+  const double E = s.E, d = s.d, nb = s.n_bars;
+  const double A = nb * M_PI * d * d / 4, I = nb * M_PI * std::pow(d, 4) / 64, W_el = nb * M_PI * d * d * d / 32;
+  const auto prof = fm.bar_profile();
+  ASSERT_EQ(prof.size(), 20u);
+  for (const BarProfileRow& p : prof) {
+    EXPECT_NEAR(p.N_kN, E * A * eps * 1e-3, 1e-3 * E * A * eps * 1e-3);
+    EXPECT_NEAR(p.M_kNm, E * I * kappa * 1e-3, 1e-3 * E * I * kappa * 1e-3) << "sagging > 0";
+    EXPECT_NEAR(p.axial_stress_MPa, E * eps * 1e-6, 1e-3 * E * eps * 1e-6);
+    const double want = (E * eps + E * kappa * d / 2) * 1e-6;
+    EXPECT_NEAR(p.extreme_fibre_stress_MPa, want, 1e-3 * want);
+    EXPECT_NEAR(p.extreme_fibre_stress_MPa, std::fabs(p.N_kN) * 1e3 / A * 1e-6 + std::fabs(p.M_kNm) * 1e3 / W_el * 1e-6,
+                1e-12 * want);
+  }
+  // The tie ratio: mid-span N over the top platen's load, 0 without load.
+  r.w.walls[kTopPlaten].F.y = 0;
+  EXPECT_EQ(fm.bar_rows(r.w)[0].sum_N_over_load, 0.0);
+  r.w.walls[kTopPlaten].F.y = 5e4;
+  const auto rows = fm.bar_rows(r.w);
+  EXPECT_DOUBLE_EQ(rows[0].sum_N_over_load, fm.frame.elements.hist[10].N / 5e4);
+  EXPECT_NEAR(rows[0].max_fibre_stress_MPa, (E * eps + E * kappa * d / 2) * 1e-6, 1e-3 * 116);
+  EXPECT_NEAR(rows[0].max_axial_stress_MPa, E * eps * 1e-6, 1e-3 * 20);
 }
