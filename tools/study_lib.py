@@ -1106,7 +1106,7 @@ def collect(out, names):
 
 # what --archive keeps of a run: everything the tables, plots and the skip need, not the VTK
 # series (≈ 10 MB a frame on the full wall) nor the checkpoints
-ARCHIVE_RUN_FILES = ("summary.json", "curve.csv", "bars.csv", "case.resolved.toml")
+ARCHIVE_RUN_FILES = ("summary.json", "curve.csv", "bars.csv", "mechanism.csv", "case.resolved.toml")
 # the tables of a seeded study (tools/study_seeds.py)
 SEED_TABLES = ("summary_seeds.csv", "summary_stats.csv", "summary_stats.md")
 
