@@ -34,3 +34,6 @@ set_tests_properties(tools.work_precision_test PROPERTIES LABELS tools TIMEOUT 3
 add_test(NAME tools.trace_stones_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/trace_stones_test.py $<TARGET_FILE:pm2d>)
 set_tests_properties(tools.trace_stones_test PROPERTIES LABELS tools TIMEOUT 300)
+add_test(NAME tools.mechanism_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/mechanism_test.py $<TARGET_FILE:pm2d>)
+set_tests_properties(tools.mechanism_test PROPERTIES LABELS tools TIMEOUT 900)

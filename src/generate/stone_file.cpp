@@ -13,7 +13,9 @@
 // x along the width W (the wall thickness), y up along the height H. A stone's vertices are
 // consecutive lines with the same id, in order around the stone (either direction; stored
 // counter-clockwise); a stone needs at least 3 distinct vertices. Stones are numbered in
-// the order they appear. A stone whose horizontal extent is ≥ 90 % of W is a through-stone.
+// the order they appear. A stone that crosses the middle of the width (x = W/2) and whose
+// horizontal extent is at least half of W is a through-stone (it ties the two leaves; the
+// layout statistics count it).
 // A trailing ",..." of extra columns is not allowed (so that a mistyped file is not read
 // half-right). Stones may touch each other and the domain boundary but not overlap it.
 //
@@ -136,7 +138,7 @@ std::vector<Stone> read_stones_file(const std::string& path, double width, doubl
     if (a < 0) std::reverse(p.begin(), p.end());
     double x0 = p[0].x, x1 = p[0].x;
     for (const V2& v : p) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
-    out.push_back({std::move(p), x1 - x0 >= 0.9 * width});
+    out.push_back({std::move(p), x1 - x0 >= 0.5 * width && x0 < 0.5 * width && x1 > 0.5 * width});
   }
   // Overlaps: exact common area of every pair whose bounding boxes meet.
   struct Box {
