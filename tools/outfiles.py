@@ -37,3 +37,18 @@ def save_figure(fig, path, dpi):
     fig.savefig(tmp, dpi=dpi, format="png")
     plt.close(fig)
     os.replace(tmp, path)
+
+
+def run_over_folders(tool, needed, plot, doc):
+    """The command line of a per-run plotting tool: TOOL FOLDER... calls PLOT(folder) for each
+    pm2d output folder holding the file NEEDED; help (DOC) for -h, exit 2 for bad folders."""
+    import sys
+    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
+        print(doc, file=sys.stderr)
+        sys.exit(0 if len(sys.argv) > 1 else 2)
+    missing = [d for d in sys.argv[1:] if not os.path.isfile(os.path.join(d, needed))]
+    if missing:
+        print(f"{tool}: no {needed} in {', '.join(missing)} (give pm2d output folders)", file=sys.stderr)
+        sys.exit(2)
+    for d in sys.argv[1:]:
+        plot(d)

@@ -13,7 +13,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from outfiles import save_figure  # noqa: E402  (tools/ is on sys.path: the script's folder)
+from outfiles import save_figure, run_over_folders  # noqa: E402  (tools/ is on sys.path: the script's folder)
 
 
 def read_curve(path):
@@ -67,12 +67,4 @@ def plot(out_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
-        print(__doc__, file=sys.stderr)
-        sys.exit(0 if len(sys.argv) > 1 else 2)
-    missing = [d for d in sys.argv[1:] if not os.path.isfile(os.path.join(d, "curve.csv"))]
-    if missing:
-        print(f"plot_curve: no curve.csv in {', '.join(missing)} (give pm2d output folders)", file=sys.stderr)
-        sys.exit(2)
-    for d in sys.argv[1:]:
-        plot(d)
+    run_over_folders("plot_curve", "curve.csv", plot, __doc__)

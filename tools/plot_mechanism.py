@@ -18,7 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from outfiles import save_figure  # noqa: E402  (tools/ is on sys.path: the script's folder)
+from outfiles import save_figure, run_over_folders  # noqa: E402  (tools/ is on sys.path: the script's folder)
 
 CRACKS = [("cracks_bed", "bed joints"), ("cracks_leaf", "leaf joint (central third)"),
           ("cracks_face", "face joints (outer thirds)"), ("cracks_ss", "stone–stone"), ("cracks_platen", "platen")]
@@ -103,12 +103,4 @@ def plot(out_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
-        print(__doc__, file=sys.stderr)
-        sys.exit(0 if len(sys.argv) > 1 else 2)
-    missing = [d for d in sys.argv[1:] if not os.path.isfile(os.path.join(d, "mechanism.csv"))]
-    if missing:
-        print(f"plot_mechanism: no mechanism.csv in {', '.join(missing)} (give pm2d output folders)", file=sys.stderr)
-        sys.exit(2)
-    for d in sys.argv[1:]:
-        plot(d)
+    run_over_folders("plot_mechanism", "mechanism.csv", plot, __doc__)

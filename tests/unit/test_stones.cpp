@@ -55,11 +55,12 @@ void expect_valid_layout(const Case& cs, const std::vector<Stone>& st) {
   }
 }
 
-/// Blocky layout: through-stones one per height, spanning the width, centred near h H; the
-/// others lie in one leaf each.
-void expect_leaves_and_through(const Case& cs, const std::vector<Stone>& st) {
+/// Through-stones: one per height, centred near h H, passing CHECK (given its horizontal
+/// extent [x0, x1]); every other stone lies in one leaf (none spans 3/4 of the wall), and each
+/// leaf holds at least three.
+template <class Check>
+void expect_leaves_and(const Case& cs, const std::vector<Stone>& st, Check check) {
   const double W = cs.specimen.width, H = cs.specimen.height, d = cs.specimen.stone_size_mean;
-  const double g = wall_min_joint(cs);
   std::vector<double> through_y;
   int left = 0, right = 0;
   for (const Stone& s : st) {
@@ -67,8 +68,7 @@ void expect_leaves_and_through(const Case& cs, const std::vector<Stone>& st) {
     for (const V2& v : s.polygon) x0 = std::fmin(x0, v.x), x1 = std::fmax(x1, v.x);
     const V2 c = stones::centroid(s.polygon);
     if (s.through) {
-      EXPECT_LE(x0, 2.5 * g);  // reaches both faces (a joint of cover plus the outline)
-      EXPECT_GE(x1, W - 2.5 * g);
+      check(x0, x1);
       through_y.push_back(c.y);
     } else {
       EXPECT_LT(x1 - x0, 0.75 * W) << "a leaf stone spans the wall";
@@ -81,6 +81,16 @@ void expect_leaves_and_through(const Case& cs, const std::vector<Stone>& st) {
   for (std::size_t k = 0; k < hs.size(); ++k) EXPECT_NEAR(through_y[k], hs[k] * H, 0.15 * d);
   EXPECT_GE(left, 3);
   EXPECT_GE(right, 3);
+}
+
+/// Blocky layout: the through-stones are bands reaching both faces (a joint of cover plus
+/// the outline).
+void expect_leaves_and_through(const Case& cs, const std::vector<Stone>& st) {
+  const double W = cs.specimen.width, g = wall_min_joint(cs);
+  expect_leaves_and(cs, st, [&](double x0, double x1) {
+    EXPECT_LE(x0, 2.5 * g);
+    EXPECT_GE(x1, W - 2.5 * g);
+  });
 }
 
 std::string message_of(const std::function<void()>& f) {
@@ -216,36 +226,18 @@ TEST(GeneratedStones, NoThroughStones) {
   expect_valid_layout(cs, st);
 }
 
-/// Rubble layout: each through-stone is one discrete stone near its height, crossing the
-/// leaf joint (within kLeafJitter = 6 % of W/2 of the middle) over about span × W, so with a
-/// span below 0.8 it cannot reach both faces; every other stone lies in one leaf.
+/// Rubble layout: each through-stone is one discrete stone crossing the leaf joint (within
+/// kLeafJitter = 6 % of W/2 of the middle) over about span × W, so with a span below 0.8 it
+/// cannot reach both faces.
 void expect_rubble_through(const Case& cs, const std::vector<Stone>& st) {
-  const double W = cs.specimen.width, H = cs.specimen.height, d = cs.specimen.stone_size_mean;
-  const double g = wall_min_joint(cs), span = cs.specimen.through_stone_span;
-  std::vector<double> through_y;
-  int left = 0, right = 0;
-  for (const Stone& s : st) {
-    double x0 = 1e9, x1 = -1e9;
-    for (const V2& v : s.polygon) x0 = std::fmin(x0, v.x), x1 = std::fmax(x1, v.x);
-    const V2 c = stones::centroid(s.polygon);
-    if (s.through) {
-      EXPECT_LT(x0, 0.44 * W) << "a through-stone must cross the leaf joint";
-      EXPECT_GT(x1, 0.56 * W);
-      EXPECT_GT(x1 - x0, 0.7 * span * W);
-      EXPECT_LT(x1 - x0, 1.1 * span * W);
-      if (span < 0.8) EXPECT_TRUE(x0 > 2.5 * g || x1 < W - 2.5 * g) << "a band across the whole width";
-      through_y.push_back(c.y);
-    } else {
-      EXPECT_LT(x1 - x0, 0.75 * W) << "a leaf stone spans the wall";
-      (c.x < 0.5 * W ? left : right) += 1;
-    }
-  }
-  const auto& hs = cs.specimen.through_stone_heights_rel;
-  ASSERT_EQ(through_y.size(), hs.size());
-  std::sort(through_y.begin(), through_y.end());
-  for (std::size_t k = 0; k < hs.size(); ++k) EXPECT_NEAR(through_y[k], hs[k] * H, 0.15 * d);
-  EXPECT_GE(left, 3);
-  EXPECT_GE(right, 3);
+  const double W = cs.specimen.width, g = wall_min_joint(cs), span = cs.specimen.through_stone_span;
+  expect_leaves_and(cs, st, [&](double x0, double x1) {
+    EXPECT_LT(x0, 0.44 * W) << "a through-stone must cross the leaf joint";
+    EXPECT_GT(x1, 0.56 * W);
+    EXPECT_GT(x1 - x0, 0.7 * span * W);
+    EXPECT_LT(x1 - x0, 1.1 * span * W);
+    if (span < 0.8) EXPECT_TRUE(x0 > 2.5 * g || x1 < W - 2.5 * g) << "a band across the whole width";
+  });
 }
 
 LayoutStats stats_of(const Case& cs, const std::vector<Stone>& st) {
