@@ -8,6 +8,21 @@
 
 namespace pm2d {
 
+namespace {
+/// A bar's axis: its first node, the unit vector to its last node, and its length.
+struct BarAxis {
+  V2 xa, t;
+  Real L;
+};
+BarAxis bar_axis(const FrameBar& bar, const FrameNodes& n) {
+  const Index a = bar.first_node, b = bar.first_node + bar.n_nodes - 1;
+  const V2 xa{n.x[a], n.y[a]};
+  const V2 d = V2{n.x[b], n.y[b]} - xa;
+  const Real L = norm(d);
+  return {xa, (1 / L) * d, L};
+}
+}  // namespace
+
 Index LinkStore::add(Index particle, Index element, const BarInterfaceParams& params) {
   const Index l = size();
   for_each_field([](const char*, auto& col, unsigned) { col.emplace_back(); });
@@ -41,11 +56,8 @@ std::vector<Index> select_link_elements(const ParticleStore& P, const FrameStore
   std::vector<Real> best(np, INFINITY);
   const FrameNodes& n = fs.nodes;
   for (const FrameBar& bar : fs.bars) {
-    const Index a = bar.first_node, b = bar.first_node + bar.n_nodes - 1;
-    const V2 xa{n.x[a], n.y[a]};
-    const V2 d = V2{n.x[b], n.y[b]} - xa;
-    const Real Lbar = norm(d);
-    const V2 t = (1 / Lbar) * d, nn = perp(t);
+    const auto [xa, t, Lbar] = bar_axis(bar, n);
+    const V2 nn = perp(t);
     for (std::size_t i = 0; i < np; ++i) {
       const V2 r = V2{P.x[i], P.y[i]} - xa;
       const Real s = dot(r, t), dist = std::fabs(dot(r, nn));
@@ -75,11 +87,7 @@ std::vector<Real> link_tributary_lengths(const ParticleStore& P, const FrameStor
   std::vector<Real> trib(elem.size(), 0.0);
   const FrameNodes& n = fs.nodes;
   for (const FrameBar& bar : fs.bars) {
-    const Index a = bar.first_node, b = bar.first_node + bar.n_nodes - 1;
-    const V2 xa{n.x[a], n.y[a]};
-    const V2 d = V2{n.x[b], n.y[b]} - xa;
-    const Real Lbar = norm(d);
-    const V2 t = (1 / Lbar) * d;
+    const auto [xa, t, Lbar] = bar_axis(bar, n);
     std::vector<std::pair<Real, Real>> iv;  // claimed intervals, clipped to the bar
     std::vector<std::size_t> mine;
     Real claimed = 0;
