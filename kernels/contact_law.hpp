@@ -1,7 +1,7 @@
-// Stateless particle–particle contact law (MODEL.md §2.2–2.4, §2.6). Header-only, std only.
+// Stateless particle–particle contact law (docs/model.md §2.2–2.4, §2.6). Header-only, std only.
 //
 // One function, `law::update<V, Energy>`, serves the coloured batch loop, the serial
-// reference loop, the unit tests and the microbenchmarks (STYLE.md lesson 4). The variant V
+// reference loop, the unit tests and the microbenchmarks (docs/architecture.md lesson 4). The variant V
 // and the energy flag are template parameters, so the batch loop picks them once per batch
 // and the inner loop has no switch on the variant (lesson 5).
 //
@@ -24,7 +24,7 @@
 // A cracked contact (D = 1) is the same mapping with F_t = C = 0, i.e. F_n = min(0, F_n),
 // |F_s| ≤ μ|F_n|; no separate branch is needed.
 //
-// Decisions where MODEL.md is open:
+// Decisions (the [choice]s of docs/model.md §2.4):
 //  - Brittle fallback (u_u ≤ u_p, §2.4): D jumps from 0 to 1 as soon as u_max > u_p
 //    (strictly), which avoids the 0/0 of the damage formula. Checked per contact, because
 //    u_p = σ_t d/Ē depends on d while Params are batch constants.
@@ -163,7 +163,8 @@ inline Damage damage(const Params& p, [[maybe_unused]] double A, double d, const
 /// Stored elastic energy ½F_n²/k_n + ½F_s²/k_s (J).
 inline double elastic_energy(const Params& p, double A, double d, const State& s) {
   const Stiffness k = stiffness(p, A, d);
-  return 0.5 * s.Fn * s.Fn / k.kn + 0.5 * s.Fs * s.Fs / k.ks;
+  // k_s = 0 (α = 0): no shear spring, no shear energy (not 0/0).
+  return 0.5 * s.Fn * s.Fn / k.kn + (k.ks > 0 ? 0.5 * s.Fs * s.Fs / k.ks : 0.0);
 }
 
 /// One step of the contact law. dun, dus: relative displacement increments at the contact

@@ -1,4 +1,4 @@
-"""The reinforcement study (CASES.md §2): the run unit (skip / resume / run), the per-run
+"""The reinforcement study (docs/cases.md §2): the run unit (skip / resume / run), the per-run
 analysis, the summary tables, the plots and the report. Used by tools/study; imported by its
 test (tests/tools/study_test.py). Needs Debian's python3 (tomllib, numpy, matplotlib).
 """
@@ -25,7 +25,7 @@ ROOT = os.path.dirname(TOOLS)
 WALLS = os.path.join(ROOT, "cases", "walls")
 QUICK = os.path.join(WALLS, "quick.toml")
 
-# CASES.md §2, in the order of its table; any other case file in cases/walls/ (except
+# docs/cases.md §2, in the order of its table; any other case file in cases/walls/ (except
 # quick.toml) joins the matrix after these, sorted.
 MATRIX = ["urm",
           "l1-sb", "l2-sb", "l3-sb",
@@ -33,9 +33,16 @@ MATRIX = ["urm",
           "l1-nb", "l2-nb", "l3-nb",
           "l2-sb-np", "l3-sb-np", "l2-wb-np", "l3-wb-np",
           "l2-nb-d8", "l2-nb-d16", "l3-nb-d8", "l3-nb-d16"]
-LAYOUTS = {(0.60,): "L1", (0.30, 0.90): "L2", (0.20, 0.60, 1.00): "L3"}  # MODEL.md §4.2
+LAYOUTS = {(0.60,): "L1", (0.30, 0.90): "L2", (0.20, 0.60, 1.00): "L3"}  # docs/model.md §4.2
 
-EXIT_COMPLETED, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 3
+# pm2d's exit codes (src/driver/run.hpp, ExitCode): 1 = bad input (a file, key or value; an
+# output that cannot be written), 2 = usage (the folder holds another run or is in use by
+# another pm2d), 3 = interrupted (resumable), 4 = the simulation failed (stability guard).
+EXIT_COMPLETED, EXIT_BAD_INPUT, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_FAILED = 0, 1, 2, 3, 4
+EXIT_WORDS = {EXIT_COMPLETED: "completed", EXIT_INTERRUPTED: "interrupted (resumable)",
+              EXIT_BAD_INPUT: "refused or failed on its input or files (exit 1)",
+              EXIT_USAGE: "refused (exit 2: the folder holds another run or another pm2d writes it)",
+              EXIT_FAILED: "failed: stopped by the stability guard (exit 4)"}
 
 COLUMNS = [
     ("name", "run"),
@@ -317,7 +324,7 @@ def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False, s
     """Skip a completed run, resume an interrupted one from its checkpoints, else run it from
     the start in a fresh OUT/<name>/ (pm2d's folder only; the study's case file, pm2d's log and
     the record of invocations live in OUT/cases/ and OUT/logs/). Returns the exit code of pm2d
-    (0 completed, 1 failed, 3 interrupted)."""
+    (EXIT_*: 0 completed, 1 bad input, 2 usage, 3 interrupted, 4 simulation failed)."""
     split_run(name)  # a matrix name or VARIANT-sSEED, else exits naming it
     for sub in ("cases", "logs"):
         os.makedirs(os.path.join(out, sub), exist_ok=True)
@@ -374,7 +381,7 @@ def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets):
     seconds = time.time() - t0
     record_invocation(out, name, mode, code, seconds, threads)
     s = read_json(os.path.join(d, "summary.json")) or {}
-    word = {EXIT_COMPLETED: "completed", EXIT_INTERRUPTED: "interrupted (resumable)"}.get(code, f"failed (exit {code})")
+    word = EXIT_WORDS.get(code, f"failed (exit {code})")
     log(out, f"{name}: {word} after {seconds:.1f} s, {s.get('steps', '?')} steps")
     return code
 
@@ -588,7 +595,7 @@ def study_overrides(case_file):
 
 
 def analyse(run_dir, name):
-    """The quantities of CASES.md §2 for one run folder (values, not text); None if the
+    """The quantities of docs/cases.md §2 for one run folder (values, not text); None if the
     run has no summary yet."""
     s = read_json(os.path.join(run_dir, "summary.json"))
     if s is None:

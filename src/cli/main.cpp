@@ -1,19 +1,24 @@
-// pm2d command line (CASES.md §3):
+// pm2d command line (docs/cases.md §3):
 //   pm2d run CASE.toml [--out DIR] [--threads N] [--set key=value]... [--overwrite]
 //   pm2d info CASE.toml [--set key=value]...
 //   pm2d generate CASE.toml --out DIR [--set key=value]...
 //   pm2d resume DIR [--threads N] [--quiet]
 //   pm2d inspect-checkpoint FILE
 //   pm2d --version
-// Exit codes: 0 completed, 1 failed (bad input, instability), 2 usage, 3 interrupted.
+// Exit codes: 0 completed, 1 bad input (file, key, value; an output that cannot be written),
+// 2 usage (incl. a folder holding a run or in use by another pm2d), 3 interrupted (resumable),
+// 4 the simulation failed (stability guard). See ExitCode in src/driver/run.hpp.
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <new>
 #include <fmt/format.h>
 #include <iostream>
 
 #include "core/build_info.hpp"
 #include "driver/run.hpp"
+#include "io/atomic_file.hpp"
 #include "io/case_file.hpp"
+#include "cli/keys.hpp"
 
 int main(int argc, char** argv) {
   using namespace pm2d;
@@ -26,6 +31,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool quiet = false;
   bool overwrite = false;
+  bool force = false;
 
   auto* run = app.add_subcommand("run", "run a case");
   run->add_option("case", case_path, "case file (TOML)")->required();
@@ -36,6 +42,7 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", overwrite,
                 "the output folder may hold an earlier run: delete its curve.csv, bars.csv, summary.json, "
                 "VTK series and checkpoints first (without it, such a folder is refused)");
+  run->add_flag("--force", force, "assemble even when the size estimate exceeds this machine's memory");
 
   std::uint64_t stop_after = 0;
   run->add_option("--stop-after-step", stop_after, "testing: act as if SIGTERM arrived during step N")->group("");
@@ -54,11 +61,16 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "model size, modules assembled, stiffness bounds, estimated steps");
   info->add_option("case", case_path, "case file (TOML)")->required();
   info->add_option("--set", sets, "override a case key");
+  info->add_flag("--force", force, "assemble even when the size estimate exceeds this machine's memory");
 
+  auto* keys = app.add_subcommand("keys", "print the case-key reference (markdown, docs/keys.md)");
   auto* gen = app.add_subcommand("generate", "build the assembly only (VTK + stats)");
   gen->add_option("case", case_path, "case file (TOML)")->required();
   gen->add_option("--out", out_dir, "output folder")->required();
   gen->add_option("--set", sets, "override a case key");
+  gen->add_flag("--overwrite", overwrite,
+                "the output folder may hold an earlier run or assembly: delete its files first (as for run)");
+  gen->add_flag("--force", force, "assemble even when the size estimate exceeds this machine's memory");
 
   try {
     app.parse(argc, argv);
@@ -72,6 +84,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*keys) return (std::cout << keys_markdown()).flush() ? kExitCompleted : kExitBadInput;
     if (*inspect) return inspect_checkpoint_file(ckpt_file);
     if (*resume) {
       RunOptions opt;
@@ -83,13 +96,23 @@ int main(int argc, char** argv) {
     }
     Case cs = load_case(case_path, sets);
     RunOptions opt;
+    if (out_dir.empty()) {
+      // The default folder out/<run.name> must stay inside out/: a name is one plain path
+      // component (no '/', not '.' or '..').
+      const std::string& n = cs.run.name;
+      if (n.empty() || n == "." || n == ".." || n.find('/') != std::string::npos || n.find('\0') != std::string::npos)
+        throw InputError(fmt::format("{}: key 'run.name' = \"{}\" cannot name a folder inside out/ (no '/', not '.' "
+                                     "or '..'); give another name or --out DIR",
+                                     case_path, n));
+    }
     opt.out_dir = out_dir.empty() ? (std::filesystem::path("out") / cs.run.name).string() : out_dir;
     opt.threads = threads;
     opt.quiet = quiet;
     opt.stop_after_step = stop_after;
     opt.overwrite = overwrite;
+    opt.force = force;
     if (*info) {
-      std::cout << info_case(cs);
+      std::cout << info_case(cs, force);
       return kExitCompleted;
     }
     if (*gen) return generate_case(cs, opt);
@@ -98,11 +121,21 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "pm2d: error: " << e.what() << "\n";
     return kExitUsage;
+  } catch (const FolderBusyError& e) {
+    std::cerr << "pm2d: error: " << e.what() << "\n";
+    return kExitUsage;
   } catch (const InputError& e) {
     std::cerr << "pm2d: error: " << e.what() << "\n";
-    return kExitFailed;
-  } catch (const std::exception& e) {
+    return kExitBadInput;
+  } catch (const InstabilityError& e) {  // thrown outside the step loop (it reports its own)
     std::cerr << "pm2d: error: " << e.what() << "\n";
     return kExitFailed;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "pm2d: error: out of memory (the model is too large for this machine; pm2d info CASE "
+                 "estimates its size)\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {  // files that cannot be read or written, and the like
+    std::cerr << "pm2d: error: " << e.what() << "\n";
+    return kExitBadInput;
   }
 }

@@ -45,7 +45,7 @@ double max_disp(const Case& cs) {
   return cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
 }
 
-/// Progress on a terminal (\r line), a one-line status every 30 s in logs (CASES.md §3).
+/// Progress on a terminal (\r line), a one-line status every 30 s in logs (docs/cases.md §3).
 class Progress {
  public:
   Progress(bool quiet, double target) : quiet_(quiet), tty_(isatty(STDERR_FILENO)), target_(target) {}
@@ -87,6 +87,7 @@ class Progress {
 void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);  // a closed terminal or ssh session: checkpoint, exit 3
 }
 bool stop_requested() { return g_signal.load() != 0; }
 
@@ -156,7 +157,7 @@ class Checkpointer {
 
 /// The step loop shared by `run` and `resume`. PREV holds the clocks of earlier sessions.
 int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOptions& opt, const RunState& prev,
-          std::string last_checkpoint) {
+          std::string last_checkpoint, const DirLock& lock) {
   const Case& cs = w.cs;
   const auto t_wall = Clock::now();
   Progress prog(opt.quiet, max_disp(cs));
@@ -178,6 +179,7 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   std::string status = "completed", message;
   int code = kExitCompleted;
   bool unstable = false;
+  bool lost = false;  // the output folder was deleted under the run: nothing more can be written
   const std::uint64_t every = std::max<std::uint64_t>(1, cs.output.every_steps);
   const std::uint64_t guard_every = std::max<std::uint64_t>(1, cs.solver.guard_every_steps);
   try {
@@ -188,9 +190,16 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
       const auto t0 = Clock::now();
       s.step();
       step_seconds += seconds_since(t0);
-      if (w.step % guard_every == 0) s.guard();
       const StopReason stop = s.check_stop();
-      if (w.step % every == 0 || stop != StopReason::None) out.curve_row(rec.record(s));
+      // The guard also runs on the last step, with the full energy tally: a run must not
+      // report "completed" from a state the guard has not seen (check_stop only reads).
+      if (stop != StopReason::None) s.guard(true);
+      else if (w.step % guard_every == 0) s.guard();
+      if (w.step % every == 0 || stop != StopReason::None) {
+        lock.check_present();
+        out.curve_row(rec.record(s));
+        s.check_energy(rec.points().back().m);  // the row's tally is already computed: free
+      }
       if (cs.output.vtk_every_steps > 0 && w.step % cs.output.vtk_every_steps == 0) out.vtk_state(w, s);
       prog.update(s, step_seconds);
       if (stop != StopReason::None) break;
@@ -208,7 +217,7 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
           message = fmt::format("{}; checkpoint {} written; resume with: {}", why, ck.last_path(), resume_command(opt.out_dir));
         } else {
           status = "failed";
-          code = kExitFailed;
+          code = kExitBadInput;  // an output that cannot be written, not a numerical failure
           message = fmt::format("{}; the checkpoint could not be written ({}); {}", why, ck.last_error(),
                                 ck.last_path().empty() ? "there is no checkpoint to resume from"
                                                        : "resume with: " + resume_command(opt.out_dir) +
@@ -216,14 +225,22 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
         }
         break;
       }
-      if (ck.due(w.step)) ck.write(w, state(false));
+      if (ck.due(w.step)) {
+        lock.check_present();
+        ck.write(w, state(false));
+      }
     }
+  } catch (const FolderLostError& e) {
+    status = "failed";
+    code = kExitBadInput;
+    message = fmt::format("{} (at step {})", e.what(), w.step);
+    lost = true;
   } catch (const InstabilityError& e) {
     status = "failed";
     code = kExitFailed;
     message = e.what();
     unstable = true;  // no resumable checkpoint, no final VTK frame of a diverged state
-    // For diagnosis (MODEL.md §5): the diverged state, under a name resume and pruning
+    // For diagnosis (docs/model.md §5): the diverged state, under a name resume and pruning
     // never take (the last good ckpt-*.pm2d stays the one to resume from).
     const fs::path diag = fs::path(opt.out_dir) / "checkpoints" / fmt::format("unstable-{:012d}.pm2d", w.step);
     try {
@@ -236,13 +253,27 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   }
   prog.update(s, step_seconds, true);
   prog.done();
+  if (!lost) {
+    try {
+      lock.check_present();
+    } catch (const FolderLostError& e) {
+      status = "failed";
+      code = kExitBadInput;
+      message = fmt::format("{} (at step {})", e.what(), w.step);
+      lost = true;
+    }
+  }
+  if (lost) {
+    fmt::print(stderr, "pm2d: run failed: {}\n", message);
+    return code;
+  }
   if (!unstable) out.vtk_state(w, s);
   if (code == kExitCompleted) ck.write(w, state(true));
   if (ck.failures() > 0 && code == kExitCompleted)
     message = fmt::format("warning: {} checkpoint write(s) failed, the last with: {}", ck.failures(), ck.last_error());
   const RunState fin = state(code == kExitCompleted);
   out.summary(w, s, rec, status, message, fin.wall_seconds, fin.step_seconds, omp_get_max_threads());
-  if (code == kExitFailed) fmt::print(stderr, "pm2d: run failed: {}\n", message);
+  if (code == kExitFailed || code == kExitBadInput) fmt::print(stderr, "pm2d: run failed: {}\n", message);
   else if (code == kExitInterrupted) fmt::print(stderr, "pm2d: {}\n", message);
   else if (!opt.quiet) fmt::print(stderr, "pm2d: completed {} steps; results in {}\n", w.step, opt.out_dir);
   return code;
@@ -256,7 +287,7 @@ namespace {
 // curve.csv, bars.csv and the .pvd series are appended to, and resume takes the newest
 // checkpoint of the folder: a new run into a folder that holds an earlier one would continue
 // its files and mix its checkpoints. It is refused, unless --overwrite, which deletes exactly
-// the files a run writes (CASES.md §4) — nothing else of the folder (a user's notes, plots).
+// the files a run writes (docs/cases.md §4) — nothing else of the folder (a user's notes, plots).
 // case.resolved.toml alone (a run that stopped at a case error) holds no result: it is
 // simply rewritten.
 
@@ -349,26 +380,151 @@ void prepare_run_dir(const RunOptions& opt) {
 
 }  // namespace
 
+namespace {
+
+/// Smallest particle radius of the case (rectangle: radius_min; wall: stone or mortar).
+double smallest_radius(const Case& cs) {
+  const SpecimenSection& sp = cs.specimen;
+  return sp.kind == SpecimenKind::Wall ? std::min(sp.stone_radius_min, sp.mortar_radius_min) : sp.radius_min;
+}
+
+/// A model that cannot be loaded: no particles (the radii do not fit the domain).
+void check_assembly(const World& w) {
+  const SpecimenSection& sp = w.cs.specimen;
+  if (w.P.size() == 0)
+    throw InputError(fmt::format(
+        "{}: the model has no particles: the particle radii (specimen.{} = {:g} … {:g} m) do not fit the "
+        "{:g} × {:g} m specimen; give smaller radii (specimen.radius_min / radius_max) or a larger specimen",
+        w.cs.source_file, sp.kind == SpecimenKind::Wall ? "stone/mortar_radius_min/max" : "radius_min/max",
+        sp.kind == SpecimenKind::Wall ? std::min(sp.stone_radius_min, sp.mortar_radius_min) : sp.radius_min,
+        sp.kind == SpecimenKind::Wall ? std::max(sp.stone_radius_max, sp.mortar_radius_max) : sp.radius_max,
+        sp.width, sp.height));
+}
+
+/// Refuses (InputError) a case whose estimated size exceeds the machine's memory, unless
+/// FORCE; prints nothing. Called before anything is packed.
+void check_size(const Case& cs, bool force) {
+  const SizeEstimate e = estimate_size(cs);
+  if (force || !e.too_large()) return;
+  throw InputError(fmt::format(
+      "{}: the model would need ≈ {:.3g} GB ({:.3g} particles estimated from specimen.width × specimen.height "
+      "and the particle radii), more than this machine's {:.3g} GB of memory; reduce the specimen or enlarge "
+      "the radii, or give --force to try anyway",
+      cs.source_file, e.bytes / 1e9, e.particles, e.machine_bytes / 1e9));
+}
+
+/// Removes temporary files (NAME.tmp.PID) left in DIR, DIR/checkpoints and DIR/vtk by a
+/// process that died between writing and renaming them. Called under the folder lock, so
+/// no other pm2d process is writing them.
+void remove_stale_temporaries(const fs::path& dir, bool quiet) {
+  static const std::regex re(R"(^.+\.tmp\.[0-9]+$)");
+  for (const fs::path& d : {dir, dir / "checkpoints", dir / "vtk"}) {
+    std::error_code ec;
+    if (!fs::is_directory(d, ec)) continue;
+    for (const auto& e : fs::directory_iterator(d, ec)) {
+      const std::string f = e.path().filename().string();
+      if (!std::regex_match(f, re) || !e.is_regular_file(ec)) continue;
+      if (fs::remove(e.path(), ec) && !quiet) fmt::print(stderr, "pm2d: removed the stale temporary file {}\n", e.path().string());
+    }
+  }
+}
+
+}  // namespace
+
+SizeEstimate estimate_size(const Case& cs) {
+  const SpecimenSection& sp = cs.specimen;
+  auto finite = [&](const char* key, double v) {
+    if (!std::isfinite(v) || !(v > 0))
+      throw InputError(fmt::format("{}: key '{}' = {} is not a finite positive length", cs.source_file, key, v));
+  };
+  finite("specimen.width", sp.width);
+  finite("specimen.height", sp.height);
+  finite("specimen.thickness", sp.thickness);
+  const double area = sp.width * sp.height;
+  if (!std::isfinite(area))
+    throw InputError(fmt::format("{}: specimen.width × specimen.height = {:g} × {:g} m overflows", cs.source_file,
+                                 sp.width, sp.height));
+  // Radii are uniform in [a, b] (src/generate/packing.hpp): E[πr²] = π (a² + ab + b²) / 3;
+  // the packer reaches a packing fraction of ≈ 0.85.
+  const auto disc = [](double a, double b) { return M_PI * (a * a + a * b + b * b) / 3.0; };
+  constexpr double kPacking = 0.85;
+  SizeEstimate e;
+  if (sp.kind == SpecimenKind::Wall) {
+    const double f = sp.stone_area_fraction;
+    e.particles = kPacking * area * (f / disc(sp.stone_radius_min, sp.stone_radius_max) +
+                                     (1 - f) / disc(sp.mortar_radius_min, sp.mortar_radius_max));
+  } else {
+    e.particles = kPacking * area / disc(sp.radius_min, sp.radius_max);
+  }
+  // Peak memory per particle: the stores (≈ 160 B a particle, ≈ 3 contacts of ≈ 100 B each),
+  // the packer's and the Laguerre tessellation's working sets, and during a run the
+  // checkpoint buffer and the VTK frames. `pm2d info cases/bench/rect50k.toml` (46,767
+  // particles; this estimate: 46,790) peaks at 44 MB RSS, ≈ 770 B a particle above the
+  // process; 2000 B leaves room for the checkpoint buffer (≈ 450 B a particle) and the walls'
+  // stone tessellation. The point is to refuse a case 100× too large, not to budget 10 %.
+  constexpr double kBytesPerParticle = 2000;
+  constexpr double kBaseBytes = 16e6;  // the process itself
+  e.bytes = kBaseBytes + e.particles * kBytesPerParticle;
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  e.machine_bytes = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+  return e;
+}
+
+void check_loading(const Case& cs, double dt) {
+  const LoadingSection& L = cs.loading;
+  const double h = cs.specimen.height;
+  if (L.max_disp > h)
+    throw InputError(fmt::format(
+        "{}: key 'loading.max_disp' = {:g} m exceeds the specimen height {:g} m (specimen.height): the platens "
+        "would pass through each other",
+        cs.source_file, L.max_disp, h));
+  // The platen may move at most 0.1 r_min per step: the contact law integrates the platen's
+  // displacement increment explicitly, and at 0.1 r a step the platen crosses a particle in
+  // 10 steps — faster than the assembly can react (under density scaling a disturbance
+  // travels about one particle per few steps), so the loading is no longer quasi-static and
+  // the particles next to the platen can be overrun. Working rates are 1e-5 … 1e-3 of that.
+  constexpr double kMaxStepFraction = 0.1;
+  const double r = smallest_radius(cs);
+  const bool real = cs.solver.mass == MassMode::Real;
+  const auto check = [&](const char* key, double rate) {
+    const double per_step = rate * (real ? dt : 1.0);
+    if (per_step > kMaxStepFraction * r)
+      throw InputError(fmt::format(
+          "{}: key '{}' = {:g} {} moves the platen {:g} m per step, more than {} × the smallest particle radius "
+          "({:g} m): the platen would overrun the particles; give a rate ≤ {:g} {}",
+          cs.source_file, key, rate, real ? "m/s" : "m/step", per_step, kMaxStepFraction, r,
+          kMaxStepFraction * r / (real ? dt : 1.0), real ? "m/s" : "m/step"));
+  };
+  check("loading.rate", L.rate);
+  if (L.mode == LoadingMode::Adaptive) check("loading.rate_max", L.rate_max);
+}
+
 int run_case(const Case& cs, const RunOptions& opt) {
   set_threads(cs, opt);
+  check_loading(cs, 1.0);
+  check_size(cs, opt.force);
+  const DirLock lock(opt.out_dir, "run");  // before anything in the folder is looked at or changed
   prepare_run_dir(opt);
-  fs::create_directories(opt.out_dir);
   write_file_atomic((fs::path(opt.out_dir) / "case.resolved.toml").string(), resolved_toml(cs));
 
   World w = assemble(cs);
+  check_assembly(w);
   Solver s(w);
+  check_loading(cs, w.dt);
   RunOutputs out(opt.out_dir, w);
   CurveRecorder rec(w);
   out.vtk_state(w, s);
-  return drive(w, s, out, rec, opt, RunState{}, "");
+  return drive(w, s, out, rec, opt, RunState{}, "", lock);
 }
 
 int resume_case(const std::string& dir, const RunOptions& opt_in) {
   RunOptions opt = opt_in;
   opt.out_dir = dir;
   const std::string resolved = (fs::path(dir) / "case.resolved.toml").string();
+  if (!fs::is_directory(dir)) throw InputError(fmt::format("{} is not a folder (resume takes a run's output folder)", dir));
   if (!fs::exists(resolved))
     throw InputError(fmt::format("{} is not a pm2d run folder (no case.resolved.toml)", dir));
+  const DirLock lock(dir, "resume");  // refuses while the run (or another resume) is going
   const Case ref = load_case(resolved);
   const auto all = list_checkpoints(dir);
   if (all.empty())
@@ -404,9 +560,18 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
                                  dir, rejected.size()));
   if (!rejected.empty())
     fmt::print(stderr, "pm2d: falling back to the previous valid checkpoint {} (step {})\n", used, w.step);
+  remove_stale_temporaries(dir, opt.quiet);
+  // A completed run killed between its final checkpoint and summary.json: the summary is
+  // missing, or an earlier session's (interrupted, another step). It is written again from
+  // the final state below; a complete summary means there is nothing to do.
+  bool summary_only = false;
   if (st.completed) {
-    if (!opt.quiet) fmt::print(stderr, "pm2d: the run in {} already completed at step {}; nothing to resume\n", dir, w.step);
-    return kExitCompleted;
+    const auto [status, steps] = earlier_status(dir);
+    if (status == "completed" && steps == std::to_string(w.step)) {
+      if (!opt.quiet) fmt::print(stderr, "pm2d: the run in {} already completed at step {}; nothing to resume\n", dir, w.step);
+      return kExitCompleted;
+    }
+    summary_only = true;
   }
   // Rejected files leave the rotation (renamed, kept for inspection): a newer broken file
   // must not count as one of the K newest and push valid ones out.
@@ -449,21 +614,31 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   out.resume(st.out, st.curve);
   CurveRecorder rec(w);
   rec.restore(st.curve);
+  if (summary_only) {
+    const bool stale = fs::exists(fs::path(dir) / "summary.json");
+    out.summary(w, s, rec, "completed", "", st.wall_seconds, st.step_seconds, omp_get_max_threads());
+    fmt::print(stderr, "pm2d: the run in {} completed at step {} but its summary.json was {}; written again from the "
+               "final checkpoint {}\n", dir, w.step, stale ? "stale" : "missing", used);
+    return kExitCompleted;
+  }
   if (!opt.quiet) fmt::print(stderr, "pm2d: resuming {} from step {} ({})\n", dir, w.step, used);
-  return drive(w, s, out, rec, opt, st, used);
+  return drive(w, s, out, rec, opt, st, used, lock);
 }
 
 int inspect_checkpoint_file(const std::string& path) {
   const CheckpointInfo info = inspect_checkpoint(path);
   fmt::print("{}", info.text);
-  return info.valid ? kExitCompleted : kExitFailed;
+  return info.valid ? kExitCompleted : kExitBadInput;
 }
 
 int generate_case(const Case& cs, const RunOptions& opt) {
   set_threads(cs, opt);
-  fs::create_directories(opt.out_dir);
+  check_size(cs, opt.force);
+  const DirLock lock(opt.out_dir, "generate");
+  prepare_run_dir(opt);  // a folder holding a run is refused as by `pm2d run` (--overwrite)
   write_file_atomic((fs::path(opt.out_dir) / "case.resolved.toml").string(), resolved_toml(cs));
   World w = assemble(cs);
+  check_assembly(w);
   Solver s(w);
   RunOutputs out(opt.out_dir, w);
   out.vtk_state(w, s);
@@ -472,12 +647,22 @@ int generate_case(const Case& cs, const RunOptions& opt) {
   return kExitCompleted;
 }
 
-std::string info_case(const Case& cs) {
+std::string info_case(const Case& cs, bool force) {
   const auto t0 = Clock::now();
-  World w = assemble(cs);
-  Solver s(w);
   std::string o;
   o += fmt::format("case        {} ({})\n", cs.run.name, cs.source_file);
+  // The estimate comes first and needs no assembly: a case too large for this machine is
+  // described, not packed.
+  const SizeEstimate est = estimate_size(cs);
+  o += fmt::format("estimate    ≈ {:.4g} particles, ≈ {:.3g} MB peak memory (machine: {:.3g} MB){}\n", est.particles,
+                   est.bytes / 1e6, est.machine_bytes / 1e6,
+                   est.too_large() ? (force ? " — too large, assembled anyway (--force)"
+                                            : " — too large for this machine: not assembled (--force assembles)")
+                                   : "");
+  if (est.too_large() && !force) return o;
+  World w = assemble(cs);
+  check_assembly(w);
+  Solver s(w);
   o += fmt::format("modules     {}\n", fmt::join(w.modules, ", "));
   o += fmt::format("particles   {} (stone {}, mortar {})\n", w.P.size(), w.stats.stone_particles, w.stats.mortar_particles);
   o += fmt::format("contacts    {} pair + {} wall:", w.C.size(), w.WC.size());

@@ -1,5 +1,5 @@
 // The run driver behind `pm2d run` / `info` / `generate`: case → World → steps → outputs
-// (CASES.md §3–4). Kept out of src/cli so that system tests can call it in-process.
+// (docs/cases.md §3–4). Kept out of src/cli so that system tests can call it in-process.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -9,7 +9,19 @@
 
 namespace pm2d {
 
-enum ExitCode : int { kExitCompleted = 0, kExitFailed = 1, kExitUsage = 2, kExitInterrupted = 3 };
+/// Exit codes of pm2d. 1 and 4 tell apart what the user must fix from what the numerics did:
+///   0 completed; 1 bad input (a file, key or value that cannot be used; an output folder or
+///   checkpoint that cannot be written, or the output folder deleted under the run); 2 usage
+///   (the command line cannot be carried out as given: an earlier run or another writer in the
+///   folder); 3 interrupted (a checkpoint was written: resume); 4 the simulation failed (the
+///   stability guard: non-finite state or energy, energy growth, a particle through a platen).
+enum ExitCode : int {
+  kExitCompleted = 0,
+  kExitBadInput = 1,
+  kExitUsage = 2,
+  kExitInterrupted = 3,
+  kExitFailed = 4,
+};
 
 struct RunOptions {
   std::string out_dir;     ///< output folder (created)
@@ -20,6 +32,8 @@ struct RunOptions {
   std::uint64_t stop_after_step = 0;
   /// `pm2d run --overwrite`: out_dir may hold an earlier run, whose files are deleted first.
   bool overwrite = false;
+  /// `--force`: assemble even when the size estimate exceeds the machine's memory.
+  bool force = false;
 };
 
 /// A command line that cannot be carried out as given (exit code 2, kExitUsage), e.g. a
@@ -28,7 +42,7 @@ struct UsageError : InputError {
   using InputError::InputError;
 };
 
-/// Runs the case; returns the exit code of CASES.md §3. Writes everything into out_dir.
+/// Runs the case; returns the exit code of docs/cases.md §3. Writes everything into out_dir.
 /// A folder that already holds a run (curve.csv, bars.csv, summary.json, VTK series or
 /// checkpoints) is refused with UsageError — a new run must neither append to its files nor
 /// mix checkpoints with it — unless opt.overwrite, which deletes those files first.
@@ -44,12 +58,30 @@ int resume_case(const std::string& dir, const RunOptions& opt);
 int inspect_checkpoint_file(const std::string& path);
 
 /// `pm2d info`: model size, modules, stiffness bounds, estimated steps. Returns the text.
-std::string info_case(const Case& cs);
+/// The size estimate (estimate_size) is printed first; a case estimated above the machine's
+/// memory is not assembled unless FORCE.
+std::string info_case(const Case& cs, bool force = false);
 
 /// `pm2d generate`: the assembly only (summary.json + VTK), no step.
 int generate_case(const Case& cs, const RunOptions& opt);
 
-/// Set by SIGINT/SIGTERM; the step loop checks it after each step, then writes a
+/// Size of a case estimated before assembly, from the domain area, the radius ranges and the
+/// packing fraction (0.85) of the packer. Throws InputError naming the key when a dimension is
+/// not finite or the area overflows.
+struct SizeEstimate {
+  double particles = 0;    ///< expected particle count
+  double bytes = 0;        ///< expected peak memory of the assembly and run
+  double machine_bytes = 0;  ///< physical memory of this machine (sysconf), 0 if unknown
+  bool too_large() const { return machine_bytes > 0 && !(bytes <= machine_bytes); }
+};
+SizeEstimate estimate_size(const Case& cs);
+
+/// Plausibility of the loading (InputError naming the key): loading.max_disp above the
+/// specimen height, or a platen displacement per step above 0.1 × the smallest particle
+/// radius (DT: the timestep in s under real masses, 1 under density scaling).
+void check_loading(const Case& cs, double dt);
+
+/// Set by SIGINT/SIGTERM/SIGHUP; the step loop checks it after each step, then writes a
 /// checkpoint and returns kExitInterrupted with the resume command in its message.
 void install_signal_handlers();
 bool stop_requested();

@@ -144,3 +144,65 @@ void CsvWriter::truncate_to_rows(std::size_t n) {
 }
 
 }  // namespace pm2d
+
+#include <sys/stat.h>
+
+namespace pm2d {
+
+DirLock::DirLock(const std::string& dir, const std::string& what) : dir_(dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create the output folder '{}': {}", dir, ec.message()));
+  const std::string path = (std::filesystem::path(dir) / ".pm2d.lock").string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) sys_fail("cannot open the lock file", path, errno);
+  struct flock fl {};
+  fl.l_type = F_WRLCK;
+  fl.l_whence = SEEK_SET;  // l_start = l_len = 0: the whole file
+  if (::fcntl(fd, F_SETLK, &fl) != 0) {
+    const int err = errno;
+    if (err != EACCES && err != EAGAIN) {
+      ::close(fd);
+      sys_fail("cannot lock", path, err);
+    }
+    struct flock q {};
+    q.l_type = F_WRLCK;
+    q.l_whence = SEEK_SET;
+    const bool known = ::fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK && q.l_pid > 0;
+    ::close(fd);
+    throw FolderBusyError(fmt::format(
+        "pm2d {}: the output folder {} is in use by another pm2d process{} (it holds the lock {}): two writers "
+        "must not share a folder; wait for it to finish, stop it, or choose another folder",
+        what, dir, known ? fmt::format(" (pid {})", q.l_pid) : std::string(), path));
+  }
+  fd_ = fd;
+}
+
+DirLock::~DirLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
+
+DirLock& DirLock::operator=(DirLock&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    dir_ = std::move(o.dir_);
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+
+void DirLock::check_present() const {
+  if (fd_ < 0) return;
+  struct stat mine {}, there {};
+  const std::string path = (std::filesystem::path(dir_) / ".pm2d.lock").string();
+  const bool lost = ::fstat(fd_, &mine) != 0 || mine.st_nlink == 0 || ::stat(path.c_str(), &there) != 0 ||
+                    there.st_ino != mine.st_ino || there.st_dev != mine.st_dev;
+  if (lost)
+    throw FolderLostError(fmt::format(
+        "the output folder {} was deleted (or replaced) while the run was writing it; the run stops, "
+        "its results are gone",
+        dir_));
+}
+
+}  // namespace pm2d

@@ -105,7 +105,7 @@ Desc make_key(std::string_view key, F f, Range r, std::string_view doc, Names na
 #define PM2D_KEY(path, range, doc) make_key(#path, [](Case& c) { return &c.path; }, range, doc)
 #define PM2D_ENUM(path, doc, ...) \
   make_key(#path, [](Case& c) { return &c.path; }, kAny, doc, Names{__VA_ARGS__})
-// The eight fields of a ContactMaterial (MODEL.md §2.3–2.5).
+// The eight fields of a ContactMaterial (docs/model.md §2.3–2.5).
 #define PM2D_MATERIAL(m, what)                                                      \
   PM2D_KEY(materials.m.E_bar, kPositive, "Pa, contact modulus Ē, " what),           \
       PM2D_KEY(materials.m.alpha, kNonNeg, "k_s / k_n, " what),                     \
@@ -153,7 +153,7 @@ const std::vector<Desc>& keys() {
       PM2D_ENUM(materials.platen_law, "platen contacts", "cohesive", "frictional"),
       PM2D_KEY(materials.density_stone, kPositive, "kg/m³ (real-mass mode)"),
       PM2D_KEY(materials.density_mortar, kPositive, "kg/m³ (real-mass mode)"),
-      PM2D_KEY(materials.new_contacts, kAny, "unbonded frictional contacts from disc overlap, pairs and platens (MODEL.md §2.1)"),
+      PM2D_KEY(materials.new_contacts, kAny, "unbonded frictional contacts from disc overlap, pairs and platens (docs/model.md §2.1)"),
       PM2D_MATERIAL(ss, "s-s contacts"),
       PM2D_MATERIAL(mm, "m-m and m-s contacts"),
       PM2D_MATERIAL(platen, "platen contacts (bedding mortar)"),
@@ -164,7 +164,7 @@ const std::vector<Desc>& keys() {
       PM2D_KEY(solver.dt, kNonNeg, "s, real-mass timestep; 0: automatic; ignored under density scaling"),
       PM2D_KEY(solver.gravity, kAny, "self-weight on"),
       PM2D_KEY(solver.top_rotation_free, kAny, "top platen free to rotate about its centre"),
-      PM2D_KEY(solver.guard_every_steps, between(1, 100), "stability guard interval, steps (MODEL.md §5)"),
+      PM2D_KEY(solver.guard_every_steps, between(1, 100), "stability guard interval, steps (docs/model.md §5)"),
 
       PM2D_ENUM(loading.mode, "platen velocity control", "constant", "adaptive"),
       PM2D_KEY(loading.rate, kPositive, "m/step (density scaling) or m/s (real masses)"),
@@ -183,7 +183,7 @@ const std::vector<Desc>& keys() {
       PM2D_KEY(checkpoint.every_minutes, kNonNeg, "checkpoint every this many wall minutes; 0: off"),
       PM2D_KEY(checkpoint.keep, between(1, 1000), "checkpoints kept"),
 
-      // Steel connectors (MODEL.md §4). Cross-key checks (list lengths, levels inside the
+      // Steel connectors (docs/model.md §4). Cross-key checks (list lengths, levels inside the
       // height) run when the frame module is built (src/frame/frame_module.cpp).
       PM2D_KEY(bars.levels, kPositive, "m from the base, bar level heights; empty: no bars"),
       PM2D_KEY(bars.per_level, between(1, 1000), "bars lumped per level (same length as bars.levels)"),
@@ -402,6 +402,16 @@ void check_range(const Where& w, const KeyInfo& k, double v, const std::string& 
   if (!in_range(k, v)) fail(w, k.key, fmt::format("value {} is out of range {}", shown, format_range(k)));
 }
 
+/// A TOML float literal beyond the double range (1e400) is read by toml11 as ±DBL_MAX
+/// without an error: such a value is refused here, naming the key, before it can
+/// overflow an area or a particle count.
+void check_finite_literal(const Where& w, std::string_view key, double x) {
+  // (±inf and nan are refused by every key's range, which is open at infinity.)
+  if (std::fabs(x) == std::numeric_limits<double>::max())
+    fail(w, key, fmt::format("the value overflows a double (beyond ±{:g}): not a finite number",
+                             std::numeric_limits<double>::max()));
+}
+
 /// A number from a TOML integer or float.
 bool as_number(const toml::value& v, double& out) {
   if (v.is_floating()) return out = v.as_floating(), true;
@@ -427,6 +437,7 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
     case KeyType::Double: {
       double x = 0;
       if (!as_number(v, x)) wrong("a number");
+      check_finite_literal(w, k.key, x);
       check_range(w, k, x, format_double(x));
       *d.d(c) = x;
       return;
@@ -470,6 +481,7 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
         double x = 0;
         if (!as_number(e, x))
           fail(w, k.key, fmt::format("expected an array of numbers, got an element {}", describe_toml(e)));
+        check_finite_literal(w, k.key, x);
         check_range(w, k, x, format_double(x));
         out.push_back(x);
       }
@@ -492,14 +504,6 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
   }
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Best guess of the dotted key on LINE of a TOML text, for syntax-error messages.
 std::string key_on_line(const std::string& text, unsigned line) {
   std::vector<std::string> lines;
@@ -518,6 +522,75 @@ std::string key_on_line(const std::string& text, unsigned line) {
   return key;
 }
 
+/// Deepest nesting of arrays and inline tables allowed in a case file. toml11 parses them
+/// recursively: a file of 100,000 '[' would overflow the stack. Case files nest 1–2 deep.
+constexpr int kMaxNesting = 32;
+
+/// Throws InputError naming FILE and the line where arrays / inline tables nest deeper than
+/// kMaxNesting. A small scanner that skips comments and the four TOML string forms, so that
+/// brackets inside strings do not count.
+void check_nesting(const std::string& text, const std::string& file) {
+  int depth = 0;
+  unsigned line = 1;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool multi = i + 2 < n && text[i + 1] == c && text[i + 2] == c;
+      const bool escapes = c == '"';
+      i += multi ? 3 : 1;
+      for (; i < n; ++i) {
+        if (text[i] == '\n') {
+          ++line;
+          if (!multi) break;  // unterminated: toml11 reports it
+        } else if (escapes && text[i] == '\\') {
+          if (i + 1 < n && text[i + 1] == '\n') ++line;
+          ++i;
+        } else if (text[i] == c && (!multi || (i + 2 < n && text[i + 1] == c && text[i + 2] == c))) {
+          if (multi) {
+            i += 2;
+            while (i + 1 < n && text[i + 1] == c) ++i;  // up to two quotes may end the content
+          }
+          break;
+        }
+      }
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting)
+        throw InputError(fmt::format("{} line {}: arrays or inline tables nested deeper than {} levels; a case file "
+                                     "needs at most 2",
+                                     file, line, kMaxNesting));
+    } else if (c == ']' || c == '}') {
+      if (depth > 0) --depth;
+    }
+  }
+}
+
+/// The text of a case file, after checking that PATH is a readable regular file (not a
+/// directory, a device such as /dev/zero, or a FIFO). WHAT: "case file" or "base case file".
+std::string read_case_text(const std::string& path, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw InputError(fmt::format("cannot open {} '{}': it does not exist", what, path));
+  if (fs::is_directory(st)) throw InputError(fmt::format("{} '{}' is a directory, not a TOML file", what, path));
+  if (!fs::is_regular_file(st))
+    throw InputError(fmt::format("{} '{}' is not a regular file (a device, FIFO or socket)", what, path));
+  constexpr std::uintmax_t kMaxBytes = 64u << 20;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxBytes)
+    throw InputError(fmt::format("{} '{}' is {} bytes, more than any case file needs ({} MB at most)", what, path,
+                                 size, kMaxBytes >> 20));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("cannot open {} '{}'", what, path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 class Loader {
  public:
   explicit Loader(Case& c) : c_(c) {}
@@ -528,14 +601,15 @@ class Loader {
     const std::string canon = fs::weakly_canonical(path, ec).string();
     chain_.push_back(canon);
 
-    std::ifstream probe(path);
-    if (!probe) throw InputError(fmt::format("cannot open case file '{}'", path));
+    const std::string text = read_case_text(path, depth == 0 ? "case file" : "base case file");
+    check_nesting(text, path);
     toml::value root;
     try {
-      root = toml::parse(path);
+      std::istringstream in(text);
+      root = toml::parse(in, path);
     } catch (const toml::exception& e) {
       const unsigned line = e.location().line();
-      const std::string key = key_on_line(read_text(path), line);
+      const std::string key = key_on_line(text, line);
       throw InputError(fmt::format("TOML syntax error in {} line {}{}:\n{}", path, line,
                                    key.empty() ? "" : fmt::format(" (key '{}')", key), e.what()));
     }
@@ -549,6 +623,9 @@ class Loader {
       if (bp.is_relative()) bp = fs::path(path).parent_path() / bp;
       if (!fs::exists(bp))
         fail(w, "base", fmt::format("base case file '{}' does not exist", bp.string()));
+      if (!fs::is_regular_file(bp))
+        fail(w, "base", fmt::format("base case file '{}' is {}, not a TOML file", bp.string(),
+                                    fs::is_directory(bp) ? "a directory" : "not a regular file"));
       const std::string bcanon = fs::weakly_canonical(bp, ec).string();
       if (std::find(chain_.begin(), chain_.end(), bcanon) != chain_.end())
         fail(w, "base", fmt::format("'{}' is already being loaded: the base chain is a cycle", bp.string()));

@@ -4,11 +4,11 @@
 // the field inside pm2d::Case), its type, its allowed range or names and a one-line doc.
 // Parsing, --set overrides, range checks, the resolved file (case.resolved.toml), the schema
 // documentation and the field-by-field comparison of two cases all walk the same table, so a
-// new key cannot be parsed but forgotten in the resolved file (STYLE.md lesson 7, applied to
+// new key cannot be parsed but forgotten in the resolved file (docs/architecture.md lesson 7, applied to
 // the input side).
 //
 // Errors are pm2d::InputError whose message names the file, the line and the key
-// (CASES.md §4); for --set the override itself is named instead of a file line.
+// (docs/cases.md §4); for --set the override itself is named instead of a file line.
 #pragma once
 #include <string>
 #include <string_view>

@@ -17,7 +17,7 @@ Solver::Solver(World& w) : w_(w), frame_(w.frame.get()), newc_(w.newc.get()), lt
   energy_in0 = m0.kinetic + m0.strain;
 }
 
-// Gerschgorin stiffness bounds (MODEL.md §2.6) → masses (§1).
+// Gerschgorin stiffness bounds (docs/model.md §2.6) → masses (§1).
 void Solver::setup() {
   ParticleStore& P = w_.P;
   const std::size_t n = P.size();
@@ -40,7 +40,7 @@ void Solver::setup() {
     const Real kn = p.E_bar * WC.A[i] / WC.h0[i], ks = p.alpha * kn;
     P.k_t[WC.p[i]] += 2 * (kn + ks);
     P.k_th[WC.p[i]] += ks * WC.h0[i] * WC.h0[i];
-    // Wall rotation about X [choice, MODEL.md is silent]: Σ 2 (k_n r_t² + k_s r_n²) with r
+    // Wall rotation about X [choice, docs/model.md is silent]: Σ 2 (k_n r_t² + k_s r_n²) with r
     // the lever of the contact point in the wall frame.
     Wall& W = w_.walls[WC.wall[i]];
     const V2 r = V2{P.x[WC.p[i]], P.y[WC.p[i]]} - W.X;
@@ -151,7 +151,7 @@ void Solver::walls_single() {
   if (top.moves) top.v = {0.0, -rate};  // imposed for the next step (compression); a held platen stays put
 }
 
-// Adaptive platen control (MODEL.md §3.3). Every kAdaptEvery steps the unbalanced-force
+// Adaptive platen control (docs/model.md §3.3). Every kAdaptEvery steps the unbalanced-force
 // ratio r is smoothed (exponential average over ≈ 4 updates, so one noisy reading does not
 // steer) and the rate is scaled by (target / r̄)^½, limited to −10 % … +2 % per update:
 // quick to slow down when the assembly falls out of equilibrium, slow to speed up, so the
@@ -279,7 +279,9 @@ Monitor Solver::measure() const {
     for (std::size_t i = 0; i < C.size(); ++i) {
       const law::Params& p = lt_.params[static_cast<int>(type(i))];
       const Real kn = p.E_bar * C.A[i] / dist(i), ks = p.alpha * kn;
-      m.strain += 0.5 * C.Fn[i] * C.Fn[i] / kn + 0.5 * C.Fs[i] * C.Fs[i] / ks;
+      // α = 0 (no shear stiffness, allowed) carries no shear force and stores no shear
+      // energy: ½F_s²/k_s would be 0/0.
+      m.strain += 0.5 * C.Fn[i] * C.Fn[i] / kn + (ks > 0 ? 0.5 * C.Fs[i] * C.Fs[i] / ks : 0.0);
       m.dissipated += C.dissipated[i];
       if (pair) fcon += std::sqrt(C.Fn[i] * C.Fn[i] + C.Fs[i] * C.Fs[i]);
       if (C.crack[i] == 1) ++m.cracks_tensile;
@@ -323,9 +325,24 @@ StopReason Solver::check_stop() const {
   return StopReason::None;
 }
 
-void Solver::guard() const {
+void Solver::check_energy(const Monitor& m) const {
+  const std::pair<const char*, double> e[] = {{"kinetic", m.kinetic},   {"strain", m.strain},
+                                              {"damping", m.damping},   {"dissipated", m.dissipated},
+                                              {"external work", m.work_ext}};
+  for (const auto& [what, v] : e)
+    if (!std::isfinite(v))
+      throw InstabilityError(fmt::format(
+          "non-finite {} energy ({}) at step {}: the energy tally has diverged (Δt = {:g}, critical {:g}); "
+          "the state is not a result",
+          what, v, w_.step, w_.dt, dt_crit_));
+}
+
+void Solver::guard(bool full) const {
   const ParticleStore& P = w_.P;
   for (std::size_t i = 0; i < P.size(); ++i) {
+    if (!std::isfinite(P.e_damp[i]))
+      throw InstabilityError(fmt::format("non-finite damping energy at step {} in particle {} (stable id {})", w_.step,
+                                         i, P.id[i]));
     if (!std::isfinite(P.x[i]) || !std::isfinite(P.y[i]) || !std::isfinite(P.vx[i]) ||
         !std::isfinite(P.vy[i]) || !std::isfinite(P.w[i]) || !std::isfinite(P.th[i]))
       throw InstabilityError(fmt::format(
@@ -335,9 +352,13 @@ void Solver::guard() const {
           w_.step, i, P.id[i], P.r[i], w_.dt, dt_crit_));
   }
   for (std::size_t i = 0; i < w_.C.size(); ++i)
-    if (!std::isfinite(w_.C.Fn[i]) || !std::isfinite(w_.C.Fs[i]))
-      throw InstabilityError(fmt::format("non-finite force at step {} in contact {} (particles {}–{})",
-                                         w_.step, i, w_.C.a[i], w_.C.b[i]));
+    if (!std::isfinite(w_.C.Fn[i]) || !std::isfinite(w_.C.Fs[i]) || !std::isfinite(w_.C.dissipated[i]))
+      throw InstabilityError(fmt::format("non-finite {} at step {} in contact {} (particles {}–{})",
+                                         std::isfinite(w_.C.dissipated[i]) ? "force" : "dissipated energy", w_.step, i,
+                                         w_.C.a[i], w_.C.b[i]));
+  if (!std::isfinite(work_ext))
+    throw InstabilityError(fmt::format("non-finite platen work at step {} (Δt = {:g}, critical {:g})", w_.step, w_.dt,
+                                       dt_crit_));
   if (newc_) {
     const std::string bad = newc_->non_finite();
     if (!bad.empty())
@@ -390,6 +411,28 @@ void Solver::guard() const {
         ek, input, w_.step, worst, P.id[worst], P.r[worst],
         P.material[worst] == Material::Stone ? "stone" : "mortar", stiff, cause));
   }
+  // Last, so that a diverging state is reported by its cause above. A platen has passed
+  // through a particle when the whole disc lies beyond the platen's surface (the normal points
+  // from the particles into the wall): its centre is more than its radius past the surface.
+  // (A centre just past the surface occurs in valid fast-loaded runs, where a corner particle
+  // is overrun by up to ≈ 0.05 r and pushed back; a disc entirely beyond is never pushed back.)
+  if (w_.walls.size() > kTopPlaten) {
+    for (const std::uint8_t k : {kTopPlaten, kBottomPlaten}) {
+      const Wall& W = w_.walls[k];
+      const V2 n = W.normal();
+      for (std::size_t i = 0; i < P.size(); ++i) {
+        const double beyond = dot(V2{P.x[i], P.y[i]} - W.X, n);
+        if (beyond > P.r[i])
+          throw InstabilityError(fmt::format(
+              "particle {} (stable id {}, radius {:g} m, at x = {:g}, y = {:g} m) lies {:g} m beyond the {} platen "
+              "(its centre, more than its radius) "
+              "at step {}: the platen has passed through it (loading too fast for the contact stiffness, or a "
+              "fragment pushed through; materials.new_contacts = true lets fragments bear on the platens)",
+              i, P.id[i], P.r[i], P.x[i], P.y[i], beyond, k == kTopPlaten ? "top" : "bottom", w_.step));
+      }
+    }
+  }
+  if (full) check_energy(measure());
 }
 
 }  // namespace pm2d

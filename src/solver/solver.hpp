@@ -8,7 +8,7 @@
 //   └ particle integration: damping, v(t+½), x(t+Δt)          omp for
 //
 // Masses come from density scaling (default, Δt = 1) or are real with the critical Δt
-// (MODEL.md §1). All accumulation orders are fixed, so the state after N steps is bitwise
+// (docs/model.md §1). All accumulation orders are fixed, so the state after N steps is bitwise
 // identical at any thread count (tests/system/test_determinism.cpp).
 #pragma once
 #include <cstdint>
@@ -20,7 +20,7 @@
 
 namespace pm2d {
 
-/// One row of curve.csv plus the energy tally (CASES.md §4, MODEL.md §3.3).
+/// One row of curve.csv plus the energy tally (docs/cases.md §4, docs/model.md §3.3).
 struct Monitor {
   std::uint64_t step = 0;
   double disp_mm = 0, stress_MPa = 0, platen_rot = 0;
@@ -49,12 +49,17 @@ class Solver {
   Monitor measure() const;
   StopReason check_stop() const;
 
-  /// Stability guard (MODEL.md §5); throws InstabilityError naming the step, the entity and
+  /// Stability guard (docs/model.md §5); throws InstabilityError naming the step, the entity and
   /// the likely cause: non-finite state, or kinetic energy above all the energy put in
-  /// (platen work + initial energy), which no stable explicit step can produce.
-  void guard() const;
+  /// (platen work + initial energy), which no stable explicit step can produce; a non-finite
+  /// damping or dissipation tally; a particle centre beyond a platen's surface (the platen
+  /// has passed through it). FULL (the last step of a run) also takes the whole energy tally
+  /// (measure()) and checks it with check_energy.
+  void guard(bool full = false) const;
+  /// Throws InstabilityError when an energy of M (a measure() of this step) is not finite.
+  void check_energy(const Monitor& m) const;
 
-  /// Unbalanced-force ratio (mean |resultant| / mean |contact force|, MODEL.md §3.3) of the
+  /// Unbalanced-force ratio (mean |resultant| / mean |contact force|, docs/model.md §3.3) of the
   /// last step, by thread-count-independent sums. Called by every thread of a parallel
   /// region or serially.
   double unbalanced_ratio_omp();
@@ -85,7 +90,7 @@ class Solver {
   /// Run the step's parallel region even for a small scene (tests of the parallel path).
   void set_parallel(bool on) { parallel_ = on; }
 
-  double stress() const;    ///< σ_v, Pa, compression positive (MODEL.md §3.2)
+  double stress() const;    ///< σ_v, Pa, compression positive (docs/model.md §3.2)
   double disp() const;      ///< δ_v, m, shortening positive
 
  private:

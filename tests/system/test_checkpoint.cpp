@@ -1,4 +1,4 @@
-// Checkpoint and restart (STYLE.md lessons 3 and 9): a run split by a checkpoint — stopped
+// Checkpoint and restart (docs/architecture.md lessons 3 and 9): a run split by a checkpoint — stopped
 // at a step, killed by SIGTERM, or "crashed" after the checkpoint — and resumed in a fresh
 // process, at another thread count, ends in the state of the uninterrupted run (same
 // state_hash) with byte-identical curve.csv and VTK series. Bad checkpoints are rejected
@@ -759,16 +759,16 @@ TEST_F(Checkpoint, OverwriteReplacesTheEarlierRunAndNothingElse) {
   EXPECT_EQ(slurp(d / "vtk" / "view.pvsm"), "mine\n");
 }
 
-// MODEL.md §5: a run stopped by the stability guard writes the diverged state for diagnosis,
+// docs/model.md §5: a run stopped by the stability guard writes the diverged state for diagnosis,
 // under a name resume never takes, and keeps its last good checkpoint for resume.
 TEST_F(Checkpoint, UnstableRunWritesADiagnosisCheckpointAndKeepsTheLastGoodOne) {
   const fs::path d = kRoot / "unstable";
-  // Density scaling at s = 1: beyond what the translation–rotation coupling allows (MODEL.md
+  // Density scaling at s = 1: beyond what the translation–rotation coupling allows (docs/model.md
   // §2.6), caught by the guard at its first check (step 100); a checkpoint every 50 steps
   // gives a good one before.
   ASSERT_EQ(run_pm2d(case_args(d, {"--set", "solver.safety=1", "--set", "checkpoint.every_steps=50",
                                    "--set", "output.vtk=false"}),
-                     kRoot / "unstable.log"), 1)
+                     kRoot / "unstable.log"), 4)  // 4: the simulation failed
       << slurp(kRoot / "unstable.log");
   EXPECT_EQ(summary_key(d, "status"), "failed");
   const std::string msg = slurp(d / "summary.json");

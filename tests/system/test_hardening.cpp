@@ -1,0 +1,354 @@
+// Hardening of the command line and the run driver: nothing reports "completed" that is not,
+// no output folder has two writers, bad input never crashes. Each test runs the pm2d binary
+// (PM2D_BINARY) and checks the exit code (0 completed, 1 bad input, 2 usage, 3 interrupted,
+// 4 the simulation failed) and that the message names what is wrong; a few check the guard
+// in-process.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "support.hpp"
+
+using namespace pm2d;
+using namespace pm2d::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRoot = fs::temp_directory_path() / fmt::format("pm2d-hardening-test-{}", ::getpid());
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+void spit(const fs::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << s;
+}
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(PM2D_BINARY));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(PM2D_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+int wait_code(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+/// Runs pm2d ARGS; returns the exit code, the output in *OUT.
+int pm2d(const std::vector<std::string>& args, std::string* out = nullptr) {
+  static int n = 0;
+  const fs::path log = kRoot / fmt::format("cmd-{}.log", ++n);
+  const int code = wait_code(spawn(args, log));
+  if (out) *out = slurp(log);
+  return code;
+}
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+const std::string kTiny = case_path("quick/tiny.toml");
+const std::string kMortar = case_path("calibration/mortar.toml");
+
+/// A tiny run of 300 steps with a final checkpoint.
+std::vector<std::string> short_run(const fs::path& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a = {"run", kTiny, "--out", out.string(), "--quiet", "--set", "run.max_steps=300",
+                                "--set", "loading.rate=1e-6", "--set", "output.every_steps=50"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+/// A tiny run that takes minutes unless stopped (slow platen, no step limit).
+std::vector<std::string> long_run(const fs::path& out) {
+  return {"run", kTiny, "--out", out.string(), "--quiet", "--set", "run.max_steps=0", "--set", "loading.rate=1e-10",
+          "--set", "loading.max_disp=0.004", "--set", "output.every_steps=20"};
+}
+/// Waits until the run in DIR has taken its lock and written its first curve rows.
+bool wait_running(const fs::path& dir) {
+  for (int i = 0; i < 1200; ++i) {
+    std::error_code ec;
+    if (fs::exists(dir / "curve.csv", ec) && fs::exists(dir / ".pm2d.lock", ec)) {
+      const std::string c = slurp(dir / "curve.csv");
+      if (std::count(c.begin(), c.end(), '\n') > 2) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
+class Hardening : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { fs::create_directories(kRoot); }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(kRoot, ec);
+  }
+};
+
+// Item 1 and 11: a second writer of a running folder is refused (exit 2, naming the folder
+// and the holder's pid); SIGHUP stops the run like SIGTERM (checkpoint, exit 3).
+TEST_F(Hardening, FolderLockRefusesASecondWriterAndSighupCheckpoints) {
+  const fs::path d = kRoot / "locked";
+  const pid_t first = spawn(long_run(d), kRoot / "locked-first.log");
+  ASSERT_TRUE(wait_running(d)) << slurp(kRoot / "locked-first.log");
+  const std::string pid = std::to_string(first);
+  std::string out;
+  EXPECT_EQ(pm2d({"run", kTiny, "--out", d.string(), "--quiet"}, &out), 2) << out;
+  EXPECT_TRUE(contains(out, d.string()) && contains(out, "pid " + pid) && contains(out, "in use")) << out;
+  EXPECT_EQ(pm2d({"run", kTiny, "--out", d.string(), "--quiet", "--overwrite"}, &out), 2) << out;
+  EXPECT_TRUE(contains(out, "pid " + pid)) << out;
+  EXPECT_EQ(pm2d({"resume", d.string(), "--quiet"}, &out), 2) << out;
+  EXPECT_TRUE(contains(out, "pid " + pid)) << out;
+  EXPECT_EQ(pm2d({"generate", kTiny, "--out", d.string(), "--overwrite"}, &out), 2) << out;
+  EXPECT_TRUE(contains(out, "pid " + pid)) << out;
+
+  ASSERT_EQ(::kill(first, SIGHUP), 0);
+  EXPECT_EQ(wait_code(first), 3) << slurp(kRoot / "locked-first.log");
+  const std::string log = slurp(kRoot / "locked-first.log");
+  EXPECT_TRUE(contains(log, "interrupted by signal " + std::to_string(SIGHUP))) << log;
+  EXPECT_TRUE(fs::exists(d / "checkpoints")) << log;
+  EXPECT_TRUE(contains(slurp(d / "summary.json"), "\"interrupted\""));
+  // The lock went with the process: the run can be continued.
+  EXPECT_EQ(pm2d({"resume", d.string(), "--quiet", "--stop-after-step", "1"}, &out), 3) << out;
+}
+
+// Item 2: generate into a folder holding a run is refused as run is; --overwrite replaces it.
+TEST_F(Hardening, GenerateRefusesAFolderHoldingARun) {
+  const fs::path d = kRoot / "gen-into-run";
+  std::string out;
+  ASSERT_EQ(pm2d(short_run(d), &out), 0) << out;
+  const std::string summary = slurp(d / "summary.json");
+  EXPECT_EQ(pm2d({"generate", kTiny, "--out", d.string()}, &out), 2) << out;
+  EXPECT_TRUE(contains(out, "already holds a run") && contains(out, "curve.csv") && contains(out, "--overwrite")) << out;
+  EXPECT_EQ(slurp(d / "summary.json"), summary) << "the run's summary.json is untouched";
+  EXPECT_EQ(pm2d({"generate", kTiny, "--out", d.string(), "--overwrite"}, &out), 0) << out;
+  EXPECT_FALSE(fs::exists(d / "curve.csv"));
+}
+
+// Item 3: implausible loading is bad input naming the key.
+TEST_F(Hardening, ImplausibleLoadingIsBadInput) {
+  std::string out;
+  EXPECT_EQ(pm2d(short_run(kRoot / "maxdisp", {"--set", "loading.max_disp=0.05"}), &out), 1) << out;
+  EXPECT_TRUE(contains(out, "loading.max_disp") && contains(out, "height")) << out;
+  // tiny: r_min 0.714 mm, so 0.1 r_min = 7.1e-5 m per step.
+  EXPECT_EQ(pm2d(short_run(kRoot / "fastrate", {"--set", "loading.rate=1e-4"}), &out), 1) << out;
+  EXPECT_TRUE(contains(out, "loading.rate") && contains(out, "smallest particle radius")) << out;
+  EXPECT_FALSE(fs::exists(kRoot / "fastrate" / "curve.csv"));
+}
+
+// Item 3 (guard): a particle that lies wholly beyond a platen (its centre more than its radius
+// past the surface) is a numerical failure naming it.
+TEST_F(Hardening, GuardCatchesAParticleBeyondAPlaten) {
+  Case cs = load_case(kTiny);
+  World w = assemble(cs);
+  Solver s(w);
+  EXPECT_NO_THROW(s.guard(true));
+  ASSERT_GT(w.walls.size(), std::size_t{kTopPlaten});
+  const std::size_t i = 5;
+  const double y0 = w.P.y[i];
+  w.P.y[i] = w.walls[kTopPlaten].X.y + w.P.r[i] * 1.01;
+  try {
+    s.guard();
+    ADD_FAILURE() << "a particle above the top platen passed the guard";
+  } catch (const InstabilityError& e) {
+    EXPECT_TRUE(contains(e.what(), "particle 5") && contains(e.what(), "top platen")) << e.what();
+  }
+  w.P.y[i] = w.walls[kBottomPlaten].X.y - w.P.r[i] * 1.01;
+  EXPECT_THROW(s.guard(), InstabilityError);
+  w.P.y[i] = w.walls[kBottomPlaten].X.y - w.P.r[i] * 0.5;  // overlapping the platen: no failure
+  EXPECT_NO_THROW(s.guard());
+  w.P.y[i] = w.walls[kBottomPlaten].X.y - w.P.r[i] * 1.01;
+  EXPECT_THROW(s.guard(), InstabilityError);
+  w.P.y[i] = y0;
+  EXPECT_NO_THROW(s.guard());
+}
+
+// Item 4: the size estimate, without assembling; too large is refused before packing.
+TEST_F(Hardening, SizeEstimateBeforeAssembly) {
+  std::string out;
+  EXPECT_EQ(pm2d({"info", kMortar}, &out), 0) << out;
+  EXPECT_TRUE(contains(out, "estimate") && contains(out, "particles")) << out;
+  const std::vector<std::string> huge = {"--set", "specimen.width=1000", "--set", "specimen.height=1000"};
+  std::vector<std::string> a = {"info", kMortar};
+  a.insert(a.end(), huge.begin(), huge.end());
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(pm2d(a, &out), 0) << out;
+  EXPECT_TRUE(contains(out, "not assembled")) << out;
+  EXPECT_FALSE(contains(out, "contacts")) << out;
+  a = {"run", kMortar, "--out", (kRoot / "huge").string(), "--quiet"};
+  a.insert(a.end(), huge.begin(), huge.end());
+  EXPECT_EQ(pm2d(a, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "--force") && contains(out, "specimen.width")) << out;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60.0);
+  EXPECT_FALSE(fs::exists(kRoot / "huge" / "case.resolved.toml")) << "refused before anything is written";
+  for (const char* v : {"specimen.width=1e400", "specimen.width=inf", "specimen.height=nan"}) {
+    EXPECT_EQ(pm2d({"info", kMortar, "--set", v}, &out), 1) << v << ": " << out;
+    EXPECT_TRUE(contains(out, std::string(v).substr(0, std::string(v).find('=')))) << out;
+  }
+  // Finite, but the area overflows.
+  EXPECT_EQ(pm2d({"info", kMortar, "--set", "specimen.width=1e300", "--set", "specimen.height=1e300"}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "specimen.width") && contains(out, "overflows")) << out;
+}
+
+// Item 5: killed between the final checkpoint and summary.json: resume writes the summary.
+TEST_F(Hardening, ResumeRegeneratesAMissingSummary) {
+  const fs::path d = kRoot / "nosummary";
+  std::string out;
+  ASSERT_EQ(pm2d(short_run(d), &out), 0) << out;
+  const std::string summary = slurp(d / "summary.json");
+  const std::regex hash(R"re("state_hash"\s*:\s*"([0-9a-f]+)")re");
+  std::smatch m0;
+  ASSERT_TRUE(std::regex_search(summary, m0, hash)) << summary;
+  fs::remove(d / "summary.json");
+  spit(d / "summary.json.tmp.99999999", "{\"status\": \"comp");  // torn, of a dead process
+  EXPECT_EQ(pm2d({"resume", d.string()}, &out), 0) << out;
+  EXPECT_TRUE(contains(out, "summary.json was missing")) << out;
+  const std::string again = slurp(d / "summary.json");
+  std::smatch m1;
+  ASSERT_TRUE(std::regex_search(again, m1, hash)) << again;
+  EXPECT_EQ(m1[1], m0[1]);
+  EXPECT_TRUE(contains(again, "\"completed\"")) << again;
+  EXPECT_FALSE(fs::exists(d / "summary.json.tmp.99999999"));
+  // A summary of an earlier session (interrupted, another step) is stale as well.
+  spit(d / "summary.json", "{\"status\": \"interrupted\", \"steps\": 100}\n");
+  EXPECT_EQ(pm2d({"resume", d.string()}, &out), 0) << out;
+  EXPECT_TRUE(contains(slurp(d / "summary.json"), "\"completed\"")) << out;
+  // Complete: nothing to do.
+  EXPECT_EQ(pm2d({"resume", d.string()}, &out), 0) << out;
+  EXPECT_TRUE(contains(out, "already completed")) << out;
+}
+
+// Item 6: a model without particles is bad input, not "completed".
+TEST_F(Hardening, NoParticlesIsBadInput) {
+  std::string out;
+  EXPECT_EQ(pm2d(short_run(kRoot / "empty", {"--set", "specimen.radius_min=0.5", "--set", "specimen.radius_max=0.5"}),
+                 &out), 1)
+      << out;
+  EXPECT_TRUE(contains(out, "no particles") && contains(out, "radius")) << out;
+  EXPECT_FALSE(fs::exists(kRoot / "empty" / "summary.json"));
+}
+
+// Item 7: α = 0 has finite energies; a non-finite tally is a numerical failure.
+TEST_F(Hardening, ZeroShearStiffnessHasFiniteEnergies) {
+  const fs::path d = kRoot / "alpha0";
+  std::string out;
+  ASSERT_EQ(pm2d(short_run(d, {"--set", "materials.mm.alpha=0", "--set", "materials.platen.alpha=0"}), &out), 0)
+      << out;
+  const std::string curve = slurp(d / "curve.csv");
+  EXPECT_FALSE(contains(curve, "nan")) << curve.substr(0, 2000);
+  EXPECT_FALSE(contains(slurp(d / "summary.json"), "nan"));
+
+  Case cs = load_case(kTiny);
+  World w = assemble(cs);
+  Solver s(w);
+  Monitor m = s.measure();
+  EXPECT_NO_THROW(s.check_energy(m));
+  m.strain = NAN;
+  try {
+    s.check_energy(m);
+    ADD_FAILURE() << "a NaN strain energy passed";
+  } catch (const InstabilityError& e) {
+    EXPECT_TRUE(contains(e.what(), "strain")) << e.what();
+  }
+  w.C.dissipated[0] = NAN;
+  EXPECT_THROW(s.guard(), InstabilityError);
+}
+
+// Item 8: the output folder deleted under a run stops it with a message and a failure code.
+TEST_F(Hardening, DeletedOutputFolderStopsTheRun) {
+  const fs::path d = kRoot / "deleted";
+  const pid_t p = spawn(long_run(d), kRoot / "deleted.log");
+  ASSERT_TRUE(wait_running(d)) << slurp(kRoot / "deleted.log");
+  fs::remove_all(d);
+  const int code = wait_code(p);
+  const std::string log = slurp(kRoot / "deleted.log");
+  EXPECT_EQ(code, 1) << log;
+  EXPECT_TRUE(contains(log, "was deleted") && contains(log, d.string())) << log;
+  EXPECT_FALSE(fs::exists(d)) << "nothing is written into a re-created folder";
+}
+
+// Item 9: deep nesting, directories and devices as case files give an input error.
+TEST_F(Hardening, MalformedCaseFilesAreBadInput) {
+  std::string out;
+  const fs::path deep = kRoot / "deep.toml";
+  spit(deep, "[run]\nseed = 1\n[bars]\nlevels = " + std::string(100000, '[') + "\n");
+  EXPECT_EQ(pm2d({"info", deep.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, deep.string() + " line 4") && contains(out, "nested")) << out;
+  const fs::path tables = kRoot / "deep-tables.toml";
+  std::string t = "x = ";
+  for (int i = 0; i < 50000; ++i) t += "{a = ";
+  spit(tables, t + "\n");
+  EXPECT_EQ(pm2d({"info", tables.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "line 1") && contains(out, "nested")) << out;
+  // Brackets in strings and comments do not count.
+  const fs::path ok = kRoot / "strings.toml";
+  spit(ok, "[run]\nname = \"" + std::string(100, '[') + "\" # " + std::string(100, '{') +
+               "\nseed = 1\n[specimen]\nwidth = 0.02\nheight = 0.02\n");
+  EXPECT_EQ(pm2d({"info", ok.string(), "--set", "run.name=x"}, &out), 0) << out;
+
+  EXPECT_EQ(pm2d({"info", kRoot.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, kRoot.string()) && contains(out, "is a directory")) << out;
+  EXPECT_EQ(pm2d({"info", "/dev/zero"}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "/dev/zero") && contains(out, "not a regular file")) << out;
+  const fs::path based = kRoot / "base-dir.toml";
+  spit(based, "base = \".\"\n");
+  EXPECT_EQ(pm2d({"info", based.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "base") && contains(out, "directory")) << out;
+  const fs::path based_dev = kRoot / "base-dev.toml";
+  spit(based_dev, "base = \"/dev/zero\"\n");
+  EXPECT_EQ(pm2d({"info", based_dev.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "/dev/zero")) << out;
+}
+
+// Item 10: the guard also runs on the last step, so a run that ends between two guard
+// intervals cannot report "completed" from a diverged state.
+TEST_F(Hardening, GuardRunsOnTheLastStep) {
+  const fs::path d = kRoot / "lastguard";
+  std::string out;
+  const int code = pm2d({"run", kMortar, "--out", d.string(), "--quiet", "--set", "solver.safety=1", "--set",
+                         "run.max_steps=99"},
+                        &out);
+  EXPECT_EQ(code, 4) << out;
+  EXPECT_TRUE(contains(out, "step 99")) << out;
+  EXPECT_TRUE(contains(slurp(d / "summary.json"), "\"failed\""));
+}
+
+// Item 12 and the default folder: run.name cannot leave out/.
+TEST_F(Hardening, RunNameCannotEscapeOut) {
+  std::string out;
+  const fs::path cwd = fs::current_path();
+  const fs::path work = kRoot / "cwd" / "a" / "b";
+  fs::create_directories(work);
+  fs::current_path(work);
+  const int code = pm2d({"run", kTiny, "--quiet", "--set", "run.name=../../x", "--set", "run.max_steps=10"}, &out);
+  fs::current_path(cwd);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_TRUE(contains(out, "run.name")) << out;
+  EXPECT_FALSE(fs::exists(kRoot / "cwd" / "a" / "x"));
+}
+
+}  // namespace
