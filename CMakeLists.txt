@@ -30,7 +30,7 @@ pm2d_require(ZLIB zlib1g-dev)
 pm2d_require(CGAL libcgal-dev)
 
 # Determinism: no fused multiply-add contraction, so results do not depend on the
-# compiler's choice of instruction (STYLE.md lesson 3).
+# compiler's choice of instruction (docs/architecture.md lesson 3).
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)

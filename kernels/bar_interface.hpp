@@ -1,4 +1,4 @@
-// Bar–particle interface (MODEL.md §4.3) and its stiffness bounds (§4.5). Header-only,
+// Bar–particle interface (docs/model.md §4.3) and its stiffness bounds (§4.5). Header-only,
 // std only; a stateless kernel: parameters, the current state of the two element nodes
 // and of the particle, and the spring history by reference in, forces out.
 //
@@ -22,7 +22,7 @@
 
 namespace pm2d {
 
-/// Hermite shape functions of a 2-node frame element at ξ = s/L (MODEL.md §4.3) and their
+/// Hermite shape functions of a 2-node frame element at ξ = s/L (docs/model.md §4.3) and their
 /// derivatives along s (d/ds = (1/L) d/dξ). N3, N6 carry the length L (they multiply
 /// rotations); N3', N6' are dimensionless, N2', N5' are 1/length.
 struct HermiteShape {
@@ -48,7 +48,7 @@ inline HermiteShape hermite_shape(Real xi, Real L) {
   return h;
 }
 
-/// Spring constants of one link (MODEL.md §4.3): K × the element's own stiffness.
+/// Spring constants of one link (docs/model.md §4.3): K × the element's own stiffness.
 struct BarInterfaceParams {
   Real k_a = 0;     ///< axial,      K EA/L_e
   Real k_t = 0;     ///< transverse, K 12EI/L_e³
@@ -137,7 +137,7 @@ struct BarInterfaceForces {
   Real Fa_trial = 0;  ///< axial force before the bond cap (slip work of the plateau)
 };
 
-/// One increment of the interface springs (MODEL.md §4.3). ni, nj: element nodes
+/// One increment of the interface springs (docs/model.md §4.3). ni, nj: element nodes
 /// (positions at step n, velocities at n−½ as the leap-frog supplies them); p: particle;
 /// dt: time step. Updates h and returns the loads.
 inline BarInterfaceForces bar_interface_step(const BarInterfaceParams& prm, const BodyState& ni,
@@ -183,7 +183,7 @@ inline BarInterfaceForces bar_interface_step(const BarInterfaceParams& prm, cons
   return f;
 }
 
-/// Stiffness bounds of one link (MODEL.md §4.5) for density scaling.
+/// Stiffness bounds of one link (docs/model.md §4.5) for density scaling.
 struct BarInterfaceBounds {
   Real kt_p = 0, kr_p = 0;  ///< particle: translation, rotation
   Real kt_i = 0, kr_i = 0;  ///< node i

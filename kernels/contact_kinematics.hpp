@@ -1,4 +1,4 @@
-// Contact kinematics (MODEL.md §2.1–2.2): from the current centres and half-step velocities
+// Contact kinematics (docs/model.md §2.1–2.2): from the current centres and half-step velocities
 // of two bodies, the contact frame, the lever arms and the relative displacement increments.
 // Stateless and storage-free: the same function serves the batch loop, the reference loop,
 // the wall contacts and the tests.
@@ -16,7 +16,7 @@ struct Frame {
 };
 
 /// Particle–particle: the contact point lies on the line of centres at fraction fa = d_A/d of
-/// the current distance from A (MODEL.md §2.1). Velocities are the half-step velocities, so
+/// the current distance from A (docs/model.md §2.1). Velocities are the half-step velocities, so
 /// the increment over the step is v Δt (leap-frog, §1).
 inline Frame pair_frame(V2 xA, V2 xB, V2 vA, V2 vB, Real wA, Real wB, Real fa, Real dt) {
   Frame f;
@@ -50,7 +50,7 @@ inline Frame wall_frame(V2 xA, V2 vA, Real wA, V2 s0, V2 nw, V2 XW, V2 vW, Real 
   return f;
 }
 
-/// Force on A from the contact forces (MODEL.md §2.2): +(F_n n + F_s t); B gets the opposite.
+/// Force on A from the contact forces (docs/model.md §2.2): +(F_n n + F_s t); B gets the opposite.
 inline V2 force_on_A(const Frame& f, Real Fn, Real Fs) { return Fn * f.n + Fs * f.t; }
 
 }  // namespace pm2d::kin

@@ -1,7 +1,7 @@
 // Corotational 2-node Euler–Bernoulli plane-frame element for the steel connectors
-// (MODEL.md §4.1), its stiffness bounds (§4.5) and the per-DOF damped leap-frog update
+// (docs/model.md §4.1), its stiffness bounds (§4.5) and the per-DOF damped leap-frog update
 // of the frame nodes (§1). Header-only, std only; stateless functions: parameters,
-// geometry and history by reference in, nodal forces out (STYLE.md lesson 4).
+// geometry and history by reference in, nodal forces out (docs/architecture.md lesson 4).
 //
 // Kinematics (small strain, large rotation). Each element keeps its reference length L0
 // and reference chord angle β0. At the current configuration the chord is
@@ -10,20 +10,20 @@
 // the node's total rotation measured from the reference configuration (nodes are built
 // with θ = 0). Everything in the local frame is then small-strain and linear.
 //
-// Plastic history [choice; MODEL.md says "incremental with the cap" and leaves the moment
-// history open]: we store plastic deformations, not forces:
+// Plastic history [choice, docs/model.md §4.1: the model asks for "incremental with the cap"
+// and leaves the moment history open]: we store plastic deformations, not forces:
 //   axial:   N  = EA (L − L0 − e_p)/L0,                 |N| ≤ N_y = σ_y A
 //   bending: [M_i, M_j] = (2EI/L0) [[2,1],[1,2]] (θ̄ − θ_p), |M_i|, |M_j| ≤ M_p
 // with e_p the plastic elongation and θ_p = (θ_p,i, θ_p,j) plastic hinge rotations
 // concentrated at the element ends. For an elastic–perfectly plastic law, the return map
-// N_{n+1} = clamp(N_n + EA ΔL/L0) (the incremental form of MODEL.md) and the plastic
+// N_{n+1} = clamp(N_n + EA ΔL/L0) (the incremental form of docs/model.md) and the plastic
 // elongation form give the same N exactly; the total form does not accumulate round-off
 // from summing increments and needs no stored previous length. For the two end moments
 // the box |M_i|, |M_j| ≤ M_p is coupled through the elastic matrix, so clamping each end
 // separately is not consistent (a hinge at i must make end j see the condensed stiffness
 // 3EI/L0). We use the closest-point projection in the compliance norm (associative flow,
 // backward Euler), which is exact for this box in one step and solved by enumerating the
-// active sets (see return_map_moments below). No N–M interaction (MODEL.md caps each
+// active sets (see return_map_moments below). No N–M interaction (docs/model.md caps each
 // separately).
 //
 // Sign convention: the returned forces are those the element EXERTS ON the nodes (add them
@@ -39,7 +39,7 @@
 
 namespace pm2d {
 
-/// Section and material of one bar level (MODEL.md §4.1): n bars of diameter d.
+/// Section and material of one bar level (docs/model.md §4.1): n bars of diameter d.
 struct FrameSection {
   Real E = 0;       ///< Young's modulus, Pa
   Real A = 0;       ///< n π d²/4, m²
@@ -64,7 +64,7 @@ inline FrameSection make_bar_section(Real E, Real sigma_y, Real n_bars, Real d) 
 }
 
 /// History of one element (plastic deformations) and its last internal forces (output
-/// only: recomputed every call, kept for monitors, MODEL.md §4.1 "reported").
+/// only: recomputed every call, kept for monitors, docs/model.md §4.1 "reported").
 struct FrameElementHistory {
   Real e_p = 0;    ///< plastic elongation, m
   Real thp_i = 0;  ///< plastic hinge rotation at end i, rad
@@ -141,7 +141,7 @@ inline void return_map_moments(Real k, Real M_p, Real Me_i, Real Me_j, Real& thp
   M_j = best_j;
 }
 
-/// Internal forces of one corotational element (MODEL.md §4.1) from the current node
+/// Internal forces of one corotational element (docs/model.md §4.1) from the current node
 /// positions x_i, x_j and total rotations th_i, th_j; L0, beta0: reference length and
 /// chord angle. Updates the plastic history h (and its output fields N, M_i, M_j).
 ///
@@ -191,7 +191,7 @@ inline FrameNodeForces frame_element_forces(const FrameSection& sec, Real L0, Re
   return f;
 }
 
-/// Gerschgorin bounds of one element's stiffness, per node (MODEL.md §4.5): absolute row
+/// Gerschgorin bounds of one element's stiffness, per node (docs/model.md §4.5): absolute row
 /// sums of the local 6×6 frame stiffness, orientation-free (axial and transverse rows
 /// added). Geometric stiffness (|N|/L ≪ EA/L for steel below yield) is left to the
 /// safety factor s of §1.
@@ -206,13 +206,13 @@ inline FrameElementBounds frame_element_bounds(const FrameSection& sec, Real L0)
   return {2 * EA / L0 + 24 * EI / L3 + 12 * EI / L2, 6 * EI / L0 + 12 * EI / L2};
 }
 
-/// Local non-viscous damping force of MODEL.md §1: −α |F| sign(v) (zero when v = 0).
+/// Local non-viscous damping force of docs/model.md §1: −α |F| sign(v) (zero when v = 0).
 inline Real local_damping(Real f, Real v, Real alpha) {
   const Real s = v > 0 ? Real(1) : (v < 0 ? Real(-1) : Real(0));
   return -alpha * std::fabs(f) * s;
 }
 
-/// One leap-frog update of one degree of freedom (MODEL.md §1): v(n+½) = v(n−½) +
+/// One leap-frog update of one degree of freedom (docs/model.md §1): v(n+½) = v(n−½) +
 /// Δt (F + F_d)/m with F_d from the sign of v(n−½), then x(n+1) = x(n) + Δt v(n+½).
 /// inv_m = 0 means a prescribed DOF: its velocity is kept, its position advances with it.
 inline void leapfrog_dof(Real& x, Real& v, Real f, Real inv_m, Real alpha, Real dt) {

@@ -1,4 +1,4 @@
-// Explicit central differences with local non-viscous damping (MODEL.md §1):
+// Explicit central differences with local non-viscous damping (docs/model.md §1):
 //   F_d = −α_d |F| sign(v),  v ← v + Δt (F + F_d)/m,  x ← x + Δt v.
 // v is the half-step velocity v(t − Δt/2) when F is the force at t, as in the leap-frog scheme.
 #pragma once
@@ -20,13 +20,13 @@ inline Real damped_dof(Real& q, Real& v, Real F, Real inv_m, Real alpha, Real dt
   return Fd * 0.5 * (v_old + v);
 }
 
-/// Density scaling (MODEL.md §1): m = k (Δt / (2 s))².
+/// Density scaling (docs/model.md §1): m = k (Δt / (2 s))².
 inline Real scaled_mass(Real k, Real dt, Real safety) {
   const Real c = dt / (2.0 * safety);
   return k * c * c;
 }
 
-/// Critical-step bound for one degree of freedom, 2 √(m / k) (MODEL.md §1, real masses).
+/// Critical-step bound for one degree of freedom, 2 √(m / k) (docs/model.md §1, real masses).
 inline Real critical_dt(Real m, Real k) { return k > 0 ? 2.0 * std::sqrt(m / k) : INFINITY; }
 
 }  // namespace pm2d::integ

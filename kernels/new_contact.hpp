@@ -1,9 +1,9 @@
-// Unbonded contacts that form during a run (MODEL.md §2.1, option materials.new_contacts):
+// Unbonded contacts that form during a run (docs/model.md §2.1, option materials.new_contacts):
 // particle pairs that were not Laguerre neighbours, and particles against a platen they did
 // not touch at the start. Header-only, stateless: one function per kind serves the step's
 // loop and the tests.
 //
-// Law [choice, MODEL.md §2.1 says "unbonded, frictional, compression-only, detected by disc
+// Law [choice, docs/model.md §2.1 says "unbonded, frictional, compression-only, detected by disc
 // overlap"]:
 //   normal  F_n = −k_n δ from the current overlap δ = R_A + R_B − |x_B − x_A| − δ_0 (or
 //           R − h − δ_0 against a wall, h the centre-to-surface distance), compression only;

@@ -21,7 +21,7 @@ inline constexpr Real dot(V2 a, V2 b) { return a.x * b.x + a.y * b.y; }
 inline constexpr Real cross(V2 a, V2 b) { return a.x * b.y - a.y * b.x; }
 /// ω ẑ × r  (velocity of a point at lever r on a body spinning at ω).
 inline constexpr V2 cross(Real w, V2 r) { return {-w * r.y, w * r.x}; }
-/// Rotate +90°: the tangent t = (−n_y, n_x) of MODEL.md §2.1.
+/// Rotate +90°: the tangent t = (−n_y, n_x) of docs/model.md §2.1.
 inline constexpr V2 perp(V2 a) { return {-a.y, a.x}; }
 inline Real norm(V2 a) { return std::sqrt(dot(a, a)); }
 

@@ -183,7 +183,7 @@ def expelled(P, margin_frac=0.1):
     """Particles expelled from the specimen: centres more than margin_frac × the specimen's
     smaller side outside the bounding box of the initial positions (positions − displacement).
     Late in the post-peak a fragment can leave the wall and drift: the bonded set is fixed
-    (MODEL.md §2.1) and local damping does not slow a particle with no force on it. Returns
+    (docs/model.md §2.1) and local damping does not slow a particle with no force on it. Returns
     (mask, (lo, hi)) with the box the mask refers to; no displacement field: nothing expelled."""
     xy = P["points"][:, :2]
     u = P["point"].get("displacement")

@@ -1,4 +1,4 @@
-// Rigid walls: the platens (MODEL.md §3.2) and, with bars, the end plates (§4.4).
+// Rigid walls: the platens (docs/model.md §3.2) and, with bars, the end plates (§4.4).
 // A wall is a rigid body whose contact surface is a straight line through its reference
 // point X (rotating with it). Walls never take a colour: their reaction is summed from the
 // stored wall-contact forces in a fixed serial order after the wall-contact batches.

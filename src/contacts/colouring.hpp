@@ -1,5 +1,5 @@
 // Colouring of the items that write forces to bodies (contacts, wall contacts, later bar
-// links and frame elements) into conflict-free batches (STYLE.md lesson 2, after Box2D v3's
+// links and frame elements) into conflict-free batches (docs/architecture.md lesson 2, after Box2D v3's
 // constraint graph).
 //
 //   items (a_i, b_i, key_i) ──greedy──▶ colour c_i ∈ [0, max_colours) or overflow

@@ -1,10 +1,10 @@
-// Structure-of-arrays stores of contacts (MODEL.md §2) and of particle–wall contacts
+// Structure-of-arrays stores of contacts (docs/model.md §2) and of particle–wall contacts
 // (platens §3.2, later end plates §4.4).
 //
 // Contacts are stored in batch order: the colouring (src/contacts/colouring.*) permutes the
 // columns once at set-up so that every batch is a contiguous index range; the serial
 // reference loop then visits contacts in the same order as the coloured loop, which makes
-// the two bitwise identical (STYLE.md lessons 2 and 8).
+// the two bitwise identical (docs/architecture.md lessons 2 and 8).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -15,7 +15,7 @@
 
 namespace pm2d {
 
-/// History of the contact law (MODEL.md §2.4) as columns: 6 doubles + 1 B = 49 B/contact.
+/// History of the contact law (docs/model.md §2.4) as columns: 6 doubles + 1 B = 49 B/contact.
 struct HistoryColumns {
   std::vector<Real> Fn, Fs;          ///< N; Fn > 0 tension, Fs in the contact's tangent frame
   std::vector<Real> un, us;          ///< accumulated opening / slip at the contact point, m
@@ -63,7 +63,7 @@ struct ContactStore : HistoryColumns {
 };
 
 /// Particle–wall contacts: the wall is a rigid body (platen or plate) whose surface is a
-/// line; the contact point is the particle centre's projection on it (MODEL.md §3.2).
+/// line; the contact point is the particle centre's projection on it (docs/model.md §3.2).
 /// Per contact: p (4 B), wall, type (2 B), A, h0 (16 B), contact point xc, yc (16 B, written by the
 /// kernel for the wall's reaction) + history (57 B) ≈ 94 B/contact.
 struct WallContactStore : HistoryColumns {

@@ -1,10 +1,10 @@
-// New unbonded contacts (MODEL.md §2.1, materials.new_contacts, off by default): particle
+// New unbonded contacts (docs/model.md §2.1, materials.new_contacts, off by default): particle
 // pairs that were not Laguerre neighbours and come into contact after large displacements,
 // and particles pushed against a platen they did not touch at the start (fragments would
 // otherwise pass through it). The law is in kernels/new_contact.hpp.
 //
 // A scene without the option has no NewContacts object: the step tests one null pointer and
-// pays nothing else (STYLE.md lesson 6).
+// pays nothing else (docs/architecture.md lesson 6).
 //
 //   detection  Verlet list on a cell grid: candidates are the pairs within R_A + R_B + skin
 //              that have no bonded contact, and the particles within R + skin of a platen they
@@ -20,7 +20,7 @@
 //              contacts' reaction (Solver::walls_single), so σ_v includes it.
 //   stiffness  k_n = Ē A / d of the pair's contact type with A = t · 2R_AR_B/(R_A+R_B) and
 //              d = R_A + R_B (against a platen: A = t R, d = R, platen material) [choice].
-//              Masses are not recomputed when a contact forms (MODEL.md §1 would rescale them;
+//              Masses are not recomputed when a contact forms (docs/model.md §1 would rescale them;
 //              a contact that forms and breaks many times would then change the particle's
 //              inertia back and forth): instead k_n is capped so that the particle's stiffness
 //              bound with six such contacts stays below its critical value 4m/Δt² (and the

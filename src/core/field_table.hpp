@@ -1,4 +1,4 @@
-// One field table per store (STYLE.md lesson 7): every column is listed once, by name and
+// One field table per store (docs/architecture.md lesson 7): every column is listed once, by name and
 // flags, and resize / reorder / checkpoint / VTK iterate over that list, so a new column
 // cannot be forgotten by one of them.
 #pragma once

@@ -1,4 +1,4 @@
-// State hash (STYLE.md lesson 3): FNV-1a over the raw bytes of every column flagged kHash,
+// State hash (docs/architecture.md lesson 3): FNV-1a over the raw bytes of every column flagged kHash,
 // in field-table order. Bitwise-identical states give identical hashes; it is the golden
 // value of the determinism tests.
 #pragma once

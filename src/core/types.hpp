@@ -11,10 +11,10 @@ namespace pm2d {
 using Index = std::int32_t;  ///< particle / contact / node index (≤ 2^31 items)
 constexpr Index kNone = -1;
 
-/// Material of a particle (MODEL.md §1).
+/// Material of a particle (docs/model.md §1).
 enum class Material : std::uint8_t { Stone = 0, Mortar = 1 };
 
-/// Contact type (MODEL.md §2.1). Order matters: it indexes the material table.
+/// Contact type (docs/model.md §2.1). Order matters: it indexes the material table.
 enum class ContactType : std::uint8_t { SS = 0, MS = 1, MM = 2, Platen = 3, Plate = 4 };
 constexpr int kContactTypes = 5;
 inline const char* contact_type_name(ContactType t) {
@@ -34,7 +34,7 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Numerical failure detected by the stability guard (MODEL.md §5).
+/// Numerical failure detected by the stability guard (docs/model.md §5).
 struct InstabilityError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };

@@ -1,4 +1,4 @@
-// Curve rows and the specimen measurements of CASES.md §1: initial modulus E (secant fit on
+// Curve rows and the specimen measurements of docs/cases.md §1: initial modulus E (secant fit on
 // 10–40 % of the peak, pre-peak branch), Poisson's ratio ν (lateral strain from the mean
 // horizontal displacement of the particles on the two side faces, same window), peak.
 #pragma once

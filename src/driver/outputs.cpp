@@ -16,7 +16,7 @@ namespace pm2d {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& RunOutputs::curve_columns() {
-  // The first nine are the contract of CASES.md §4; the energy tally and checks follow.
+  // The first nine are the contract of docs/cases.md §4; the energy tally and checks follow.
   static const std::vector<std::string> cols = {
       "step", "disp_mm", "stress_MPa", "platen_rot_rad", "cracks_tensile", "cracks_shear",
       "cracked_in_compression", "kinetic_energy_J", "unbalanced_ratio", "strain_energy_J",

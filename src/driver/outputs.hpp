@@ -1,4 +1,4 @@
-// The output folder of a run (CASES.md §4): curve.csv, summary.json, vtk/.
+// The output folder of a run (docs/cases.md §4): curve.csv, summary.json, vtk/.
 #pragma once
 #include <cstdint>
 #include <memory>

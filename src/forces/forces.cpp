@@ -11,7 +11,7 @@ LawTable make_law_table(const Case& cs) {
     const ContactMaterial& m = cs.material(t);
     lt.params[k] = law::make_params(m.E_bar, m.alpha, m.sigma_t, m.tau_c, m.mu, m.G_n, m.G_s, m.sigma_c);
     law::Variant v;
-    if (t == ContactType::Plate) v = law::Variant::Frictional;  // MODEL.md §4.4
+    if (t == ContactType::Plate) v = law::Variant::Frictional;  // docs/model.md §4.4
     else if (t == ContactType::Platen && cs.materials.platen_law == PlatenLaw::Frictional) v = law::Variant::Frictional;
     else if (cs.materials.law == LawKind::Elastic) v = law::Variant::Elastic;
     else v = m.sigma_c > 0 ? law::Variant::SofteningCap : law::Variant::Softening;

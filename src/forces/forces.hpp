@@ -8,7 +8,7 @@
 // Every function whose name ends in `_omp` must be called from inside an OpenMP parallel
 // region by every thread (orphaned work-sharing); it works unchanged outside one (1 thread).
 // The law variant is chosen per batch (one switch per batch), the loop body is a template
-// instance with no branch on the variant (STYLE.md lesson 5).
+// instance with no branch on the variant (docs/architecture.md lesson 5).
 #pragma once
 #include "forces/pair_kernel.hpp"
 #include "scene/world.hpp"

@@ -16,7 +16,7 @@ struct PairOut {
   Real mA, mB;   ///< moments on A and B
 };
 
-/// One particle–particle contact (MODEL.md §2.2): updates its history, returns the action.
+/// One particle–particle contact (docs/model.md §2.2): updates its history, returns the action.
 template <law::Variant V, bool E>
 inline PairOut pair_eval(const ParticleStore& P, ContactStore& C, const law::Params& prm, Index i, Real dt) {
   const Index a = C.a[i], b = C.b[i];

@@ -1,6 +1,6 @@
-// The reinforced model's module; see frame_module.hpp (MODEL.md §4, §1, §5).
+// The reinforced model's module; see frame_module.hpp (docs/model.md §4, §1, §5).
 //
-// Decisions where MODEL.md is open (each marked [choice] where it is made):
+// Decisions (each marked [choice] where it is made, and in docs/model.md §4):
 //  - Levels and plates are numbered from 1 (bottom level = 1) in names and bars.csv.
 //  - bond = "none" builds no links whatever bars.K says; K > 0 overrides the factor of
 //    "strong" / "weak".
@@ -87,7 +87,7 @@ std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
   auto m = std::make_unique<FrameModule>();
   const Real W = cs.specimen.width;
 
-  // Bars (MODEL.md §4.1–4.2): one straight bar per level across the full width.
+  // Bars (docs/model.md §4.1–4.2): one straight bar per level across the full width.
   for (std::size_t k = 0; k < b.levels.size(); ++k) {
     const Index sec = m->frame.add_section(
         make_bar_section(b.E, b.sigma_y, static_cast<Real>(b.per_level[k]), b.diameter));

@@ -1,7 +1,7 @@
-// The reinforced model's module (MODEL.md §4): steel connectors as plane-frame elements
+// The reinforced model's module (docs/model.md §4): steel connectors as plane-frame elements
 // (src/frame/frame_store.*), bar–particle links (src/interface/), and rigid end plates (walls
 // of World::walls with plate contacts in World::WC). A scene without bars has no
-// FrameModule at all: the step tests one pointer and pays nothing else (STYLE.md lesson 6).
+// FrameModule at all: the step tests one pointer and pays nothing else (docs/architecture.md lesson 6).
 //
 // How the step calls it (src/solver/solver.cpp), inside the step's OpenMP parallel region:
 //   single   sync_plates        plate walls take their end node's position/velocity/rotation
@@ -65,7 +65,7 @@ struct FrameElementTally {
   }
 };
 
-/// End plates (MODEL.md §4.4). The plate's rigid body is a Wall of World::walls (index
+/// End plates (docs/model.md §4.4). The plate's rigid body is a Wall of World::walls (index
 /// `wall`), slaved to its bar end node; its contacts are World::WC entries of type Plate
 /// whose `wall` is this plate's wall. Per plate: wall, node, bar (12 B), side (1 B),
 /// mass, inertia, k_t, k_r (32 B).
@@ -131,7 +131,7 @@ struct BarProfileRow {
 class FrameModule {
  public:
 
-  /// nullptr when the case has no bars. Builds bars, links (particle selection, MODEL.md
+  /// nullptr when the case has no bars. Builds bars, links (particle selection, docs/model.md
   /// §4.3), plates and their contacts (appended to w.WC / w.walls; the caller recolours).
   static std::unique_ptr<FrameModule> build(const Case& cs, World& w);
 

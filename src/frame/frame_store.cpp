@@ -1,4 +1,4 @@
-// Frame module storage and loops; see frame_store.hpp (MODEL.md §4.1, §4.5, §1).
+// Frame module storage and loops; see frame_store.hpp (docs/model.md §4.1, §4.5, §1).
 #include "frame/frame_store.hpp"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Frame module (MODEL.md §4.1, §4.5, §1): SoA storage of the steel-connector nodes,
+// Frame module (docs/model.md §4.1, §4.5, §1): SoA storage of the steel-connector nodes,
 // elements and sections; the straight-bar builder; the element force loop; stiffness
 // bounds and density-scaled nodal masses; a damped leap-frog step for the nodes (used by
 // tests and by stand-alone frame runs; the main solver integrates nodes with particles).
@@ -38,7 +38,7 @@ struct FrameNodes {
   Index size() const { return static_cast<Index>(x.size()); }
   Index add(Real px, Real py);
 
-  /// Field table (STYLE.md lesson 7): checkpoint, hash and resize walk this list.
+  /// Field table (docs/architecture.md lesson 7): checkpoint, hash and resize walk this list.
   template <class F>
   void for_each_field(F&& f) {
     f("x", x, kHot | kCheckpoint | kHash);
@@ -101,7 +101,7 @@ struct FrameStore {
 };
 
 /// Build a straight bar from (x0, y) to (x1, y) with n_elements equal elements (20 by
-/// MODEL.md §4.1). Nodes start at rest with θ = 0 and no mass (call
+/// docs/model.md §4.1). Nodes start at rest with θ = 0 and no mass (call
 /// frame_compute_stiffness_bounds and frame_set_density_scaled_masses afterwards).
 /// Returns the index of the bar in store.bars.
 Index frame_build_straight_bar(FrameStore& store, Real x0, Real x1, Real y, Index section,
@@ -128,15 +128,15 @@ struct FrameBatches {
 };
 FrameBatches frame_element_batches(const FrameStore& store);
 
-/// Reset k_t, k_r of every node to the sum of its element bounds (MODEL.md §4.5).
+/// Reset k_t, k_r of every node to the sum of its element bounds (docs/model.md §4.5).
 /// Interfaces and end plates add their own contributions to k_t, k_r afterwards.
 void frame_compute_stiffness_bounds(FrameStore& store);
 
-/// Density scaling (MODEL.md §1): m = k_t (Δt/(2s))², I = k_r (Δt/(2s))², defaults
+/// Density scaling (docs/model.md §1): m = k_t (Δt/(2s))², I = k_r (Δt/(2s))², defaults
 /// Δt = 1, s = 0.5. A node with zero bound gets inv_m = 0 (it would be unconstrained).
 void frame_set_density_scaled_masses(FrameStore& store, Real dt = 1, Real s = 0.5);
 
-/// Damped leap-frog step of all nodes from their current force sums (MODEL.md §1, local
+/// Damped leap-frog step of all nodes from their current force sums (docs/model.md §1, local
 /// non-viscous damping α). Fixed DOFs (FrameFix) keep their velocity.
 void frame_leapfrog_step(FrameStore& store, Real dt = 1, Real alpha = 0.7);
 

@@ -1,4 +1,4 @@
-// Voronoi–Laguerre (power) diagram contacts of a disc assembly (MODEL.md §2.1).
+// Voronoi–Laguerre (power) diagram contacts of a disc assembly (docs/model.md §2.1).
 // The weighted Delaunay triangulation is CGAL's Regular_triangulation_2 with weights R²;
 // each power cell is clipped by the rectangular specimen domain.
 #pragma once

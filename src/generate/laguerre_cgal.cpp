@@ -1,4 +1,4 @@
-// Voronoi–Laguerre (power) diagram contacts (MODEL.md §2.1, §3.2). The only translation unit
+// Voronoi–Laguerre (power) diagram contacts (docs/model.md §2.1, §3.2). The only translation unit
 // that includes CGAL (slow to compile; nothing else needs it).
 //
 // Method: CGAL::Regular_triangulation_2 (Epick, weights R²) gives each particle's power

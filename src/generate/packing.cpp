@@ -1,4 +1,4 @@
-// Dense random disc packing inside a polygonal region (MODEL.md §3.1 step 2).
+// Dense random disc packing inside a polygonal region (docs/model.md §3.1 step 2).
 //
 // Method: adaptive "grow and relax" (a soft-disc jamming protocol) with radius re-assignment.
 //  1. Radii r_k uniform in [r_min, r_max] are drawn until Σ π r² reaches
@@ -40,7 +40,7 @@
 // because each step is capped at a small fraction of r_min and the wall is stiffer than a
 // disc pair; the final check catches a centre that did.
 //
-// Determinism (STYLE.md lesson 3): serial, fixed iteration order, std::mt19937_64 with our
+// Determinism (docs/architecture.md lesson 3): serial, fixed iteration order, std::mt19937_64 with our
 // own 53-bit mapping to [0, 1) (std::uniform_real_distribution is implementation-defined),
 // only +, −, ×, ÷ and sqrt (correctly rounded), compiled with -ffp-contract=off.
 #include "generate/packing.hpp"

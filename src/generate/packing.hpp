@@ -1,4 +1,4 @@
-// Dense random disc packing inside a polygonal region (MODEL.md §3.1 step 2).
+// Dense random disc packing inside a polygonal region (docs/model.md §3.1 step 2).
 #pragma once
 #include <cstdint>
 #include <vector>

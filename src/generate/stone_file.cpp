@@ -1,4 +1,4 @@
-// Stones read from a polygon file (MODEL.md §3.1 step 1: "one polygon per stone; e.g. traced
+// Stones read from a polygon file (docs/model.md §3.1 step 1: "one polygon per stone; e.g. traced
 // from a photograph of the wall face"), case key specimen.stones_file.
 //
 // Format (plain text, CSV):

@@ -1,4 +1,4 @@
-// CGAL polygon geometry of the stones (MODEL.md §3.1 step 1): the power diagram that
+// CGAL polygon geometry of the stones (docs/model.md §3.1 step 1): the power diagram that
 // tessellates a leaf into stone cells, the simplicity test and the overlap area used to
 // validate stone polygons (read from a file, and in the tests).
 //

@@ -1,4 +1,4 @@
-// Rubble-stone wall specimens (MODEL.md §3.1 steps 1–2; CASES.md §1, the wall lateral model).
+// Rubble-stone wall specimens (docs/model.md §3.1 steps 1–2; docs/cases.md §1, the wall lateral model).
 //
 // Stone generation (generate_stones). The section is the wall's cross-section: x (width W)
 // runs through the wall thickness, y (height H) up. Rubble walls of this kind are two leaves
@@ -70,7 +70,7 @@
 //     When even λ = 0 leaves too little stone (joints of g_min everywhere), λ = 0 is kept and
 //     the achieved fraction is reported (WallParticles::stone_area_fraction).
 // Everything is drawn from std::mt19937_64 streams derived from run.seed (our own mapping to
-// [0, 1), STYLE.md lesson 3), so the stones are a function of the case alone.
+// [0, 1), docs/architecture.md lesson 3), so the stones are a function of the case alone.
 //
 // Particles (generate_wall_particles): each stone is packed with stone particles and the
 // domain minus all stones with mortar particles by pack_region (packing.cpp), every region

@@ -1,4 +1,4 @@
-// Rubble-stone wall specimens (MODEL.md §3.1 steps 1–2, CASES.md §1): the stones, generated
+// Rubble-stone wall specimens (docs/model.md §3.1 steps 1–2, docs/cases.md §1): the stones, generated
 // or read from a polygon file, and the particles packed into the stones and the mortar.
 //
 // Generated stones (specimen.stones_file empty): specimen.layout "rubble" (irregular stones,

@@ -1,4 +1,4 @@
-// Bar–particle links; see links.hpp (MODEL.md §4.3, §4.5).
+// Bar–particle links; see links.hpp (docs/model.md §4.3, §4.5).
 #include "interface/links.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Bar–particle links (MODEL.md §4.3): which particle is tied to which frame element, the
+// Bar–particle links (docs/model.md §4.3): which particle is tied to which frame element, the
 // link springs' history, and the per-link node shares that make the link loop parallel.
 //
 // Conflict-free by construction, without colouring:
@@ -7,7 +7,7 @@
 //   - a link writes its two node shares (f_i, m_i, f_j, m_j) into its own columns, never
 //     into the nodes; a second parallel loop over nodes then sums each node's shares in
 //     link-index order through a CSR list built at set-up (node_begin / node_item).
-// Both loops therefore have a fixed accumulation order at any thread count (STYLE.md
+// Both loops therefore have a fixed accumulation order at any thread count (docs/architecture.md
 // lesson 3) and need neither atomics nor reductions.
 //
 // Per link: p, e (8 B), params k_a, k_t, k_r, Fa_max (32 B), history F_a, F_t, M (24 B),
@@ -58,7 +58,7 @@ struct LinkStore {
   void build_node_index(const FrameStore& fs);
 };
 
-/// Link selection of MODEL.md §4.3 for the straight bars of FS: a particle whose centre
+/// Link selection of docs/model.md §4.3 for the straight bars of FS: a particle whose centre
 /// lies within R + D_hole/2 of a bar's axis and projects inside the bar is a candidate of
 /// that bar; a particle within reach of several bars keeps the nearest one (ties: the
 /// lower bar index) [choice], so that each particle has at most one link. Returns, per
@@ -87,7 +87,7 @@ void link_step(LinkStore& L, const FrameStore& fs, ParticleStore& P, Real dt, In
 /// the element loops, which add).
 void link_gather_node(const LinkStore& L, FrameStore& fs, Index k);
 
-/// Bounds of every link (MODEL.md §4.5) at the current configuration: particle side added
+/// Bounds of every link (docs/model.md §4.5) at the current configuration: particle side added
 /// to P.k_t / P.k_th, node side to fs.nodes.k_t / k_r.
 void link_add_stiffness_bounds(const LinkStore& L, FrameStore& fs, ParticleStore& P);
 

@@ -1,4 +1,4 @@
-// Checkpoints (STYLE.md lesson 9): the complete state of a run, so that `pm2d resume` ends
+// Checkpoints (docs/architecture.md lesson 9): the complete state of a run, so that `pm2d resume` ends
 // bitwise where the uninterrupted run ends (same state_hash, byte-identical curve.csv).
 //
 // File format, version 1 (all integers in the writer's byte order, which the header states):

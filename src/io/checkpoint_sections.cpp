@@ -191,7 +191,7 @@ void read_wall_contacts(World& w, RunState&, ByteReader& in) {
 // The module (src/frame/frame_module.hpp) is built from the case at assembly; a World of a
 // case without bars has none and its checkpoint has none of these sections. Its topology and
 // reference geometry are stored with its state and checked against what the stored case
-// builds — bar levels, nodes and elements per bar, sections, the link selection of MODEL.md
+// builds — bar levels, nodes and elements per bar, sections, the link selection of docs/model.md
 // §4.3, the plates — so a file that does not match its case is rejected with what differs,
 // not run. What is derived from the stores (element batches, the link node index) is rebuilt
 // (FrameModule::restore_derived), not stored. PlateStore, LinkStore, FrameNodes/Elements
@@ -293,7 +293,7 @@ void read_links(World& w, RunState&, ByteReader& in) {
   read_columns(L, in);
   check_indices(in, L.p, w.P.size(), "particle");
   check_indices(in, L.e, static_cast<std::size_t>(m.frame.elements.size()), "frame element");
-  // The links the case selects (MODEL.md §4.3), from the initial particle and node
+  // The links the case selects (docs/model.md §4.3), from the initial particle and node
   // positions, as FrameModule::build did.
   std::vector<Index> want;
   if (w.cs.bars.bond != BondKind::None) {

@@ -1,4 +1,4 @@
-// Spatial ordering of particles (STYLE.md lesson 11): sorting by the Morton (Z-order) code of
+// Spatial ordering of particles (docs/architecture.md lesson 11): sorting by the Morton (Z-order) code of
 // the centre makes neighbours close in memory, so a contact batch — kept in particle order
 // by the colouring — streams through the particle columns.
 #pragma once

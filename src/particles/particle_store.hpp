@@ -1,9 +1,9 @@
-// Structure-of-arrays particle store (MODEL.md §1).
+// Structure-of-arrays particle store (docs/model.md §1).
 //
 // Hot columns (read/written by the step): x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I
 //   = 11 doubles = 88 B/particle.
 // Cold columns: r, x0, y0 (initial centre, for displacement output), m, I, k_t, k_th
-//   (stiffness bounds, MODEL.md §2.6), e_damp (cumulative damping dissipation, written once
+//   (stiffness bounds, docs/model.md §2.6), e_damp (cumulative damping dissipation, written once
 //   per step by the integrator and summed in fixed order at output so that the energy
 //   balance is thread-count independent), material (1 B), stone id (4 B), stable id (4 B)
 //   = 8 doubles + 9 B = 73 B/particle.

@@ -110,7 +110,7 @@ World assemble(const Case& cs) {
   World w;
   w.cs = cs;
   const SpecimenSection& s = cs.specimen;
-  // Particles: one region (rectangle) or stones + mortar (wall, MODEL.md §3.1); all are
+  // Particles: one region (rectangle) or stones + mortar (wall, docs/model.md §3.1); all are
   // Morton-ordered together so that a batch streams through memory whatever the material.
   Discs discs;
   std::vector<Material> mat;

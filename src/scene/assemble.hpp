@@ -10,7 +10,7 @@ namespace pm2d {
 
 World assemble(const Case& cs);
 
-/// Contact type from the two particles' materials and stone ids (MODEL.md §2.1).
+/// Contact type from the two particles' materials and stone ids (docs/model.md §2.1).
 ContactType classify_contact(Material ma, Index sa, Material mb, Index sb);
 
 /// Colour the pair and wall contacts and permute their columns into batch order.

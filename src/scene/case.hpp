@@ -1,4 +1,4 @@
-// The resolved case: every parameter of a run, with the defaults of MODEL.md / CASES.md.
+// The resolved case: every parameter of a run, with the defaults of docs/model.md / docs/cases.md.
 // Parsed from TOML by src/io/case_file.* (schema-driven: one line per key there), written
 // back as case.resolved.toml. Units SI (m, N, Pa, J/m², m/step under density scaling).
 #pragma once
@@ -11,7 +11,7 @@
 
 namespace pm2d {
 
-/// Contact material (MODEL.md §2.3–2.5). sigma_c <= 0 means no compressive cap.
+/// Contact material (docs/model.md §2.3–2.5). sigma_c <= 0 means no compressive cap.
 struct ContactMaterial {
   double E_bar = 0;    ///< Pa
   double alpha = 0;    ///< k_s / k_n
@@ -76,7 +76,7 @@ struct MaterialsSection {
   ContactMaterial platen = default_mortar_material();  ///< bedding mortar
   PlatenLaw platen_law = PlatenLaw::Cohesive;
   double density_stone = 2600, density_mortar = 1800;  ///< kg/m³ (real-mass mode)
-  bool new_contacts = false;  ///< unbonded contacts from disc overlap (MODEL.md §2.1)
+  bool new_contacts = false;  ///< unbonded contacts from disc overlap (docs/model.md §2.1)
 };
 
 struct SolverSection {
@@ -113,7 +113,7 @@ struct CheckpointSection {
   int keep = 3;
 };
 
-/// Bond of the bar–particle interface (MODEL.md §4.3): strong K = 1000, weak K = 0.001,
+/// Bond of the bar–particle interface (docs/model.md §4.3): strong K = 1000, weak K = 0.001,
 /// none = no interface (the bars act through the end plates only).
 enum class BondKind : std::uint8_t { Strong, Weak, None };
 
@@ -123,7 +123,7 @@ enum class BondKind : std::uint8_t { Strong, Weak, None };
 /// bond stiffness does not grow with the number of particles it links.
 enum class LinkStiffness : std::uint8_t { Element, PerLength };
 
-/// Steel connectors (MODEL.md §4). Levels are heights from the base (m); per_level[k] bars
+/// Steel connectors (docs/model.md §4). Levels are heights from the base (m); per_level[k] bars
 /// of diameter d are lumped into the section of level k. Empty levels: no bars.
 struct BarsSection {
   std::vector<double> levels;   ///< m from the base
@@ -139,7 +139,7 @@ struct BarsSection {
   LinkStiffness link_stiffness = LinkStiffness::Element;
   double grout_modulus = 10e9;  ///< Pa, Young's modulus E_g of the grout (per-length links)
   double grout_poisson = 0.2;   ///< ν_g of the grout: G_g = E_g / (2(1 + ν_g))
-  bool plates = true;           ///< end plates (MODEL.md §4.4)
+  bool plates = true;           ///< end plates (docs/model.md §4.4)
   double plate_height = 0.10;   ///< m, along the wall height
   double plate_thickness = 0.05;  ///< m
   double plate_width = 0.10;    ///< m, out-of-plane width of one plate (one per bar)
@@ -157,7 +157,7 @@ struct Case {
   CheckpointSection checkpoint;
   BarsSection bars;
 
-  /// Material of a contact type (m–s uses the mortar material, MODEL.md §2.5).
+  /// Material of a contact type (m–s uses the mortar material, docs/model.md §2.5).
   const ContactMaterial& material(ContactType t) const {
     switch (t) {
       case ContactType::SS: return materials.ss;

@@ -1,5 +1,5 @@
 // The World owns every store of a scene. A scene holds only the modules its case needs
-// (STYLE.md lesson 6): without bars there is no frame store, no links, no plates; without
+// (docs/architecture.md lesson 6): without bars there is no frame store, no links, no plates; without
 // materials.new_contacts no new-contact lists.
 #pragma once
 #include <memory>
@@ -39,13 +39,13 @@ struct World {
   WallContactStore WC;      ///< platen (and plate) contacts
   std::vector<Wall> walls;  ///< [0] bottom platen, [1] top platen, then plates
   AssemblyStats stats;
-  CopyablePtr<FrameModule> frame;  ///< bars, links, plates; null without bars (MODEL.md §4)
+  CopyablePtr<FrameModule> frame;  ///< bars, links, plates; null without bars (docs/model.md §4)
   CopyablePtr<NewContacts> newc;   ///< contacts formed during the run; null unless materials.new_contacts
   Real dt = 1.0;
   std::uint64_t step = 0;
   std::vector<std::string> modules;  ///< modules assembled (for `pm2d info`)
   /// Particles whose Laguerre cell touches the left / right face: their mean horizontal
-  /// displacement gives the lateral strain (CASES.md §1, Poisson's ratio).
+  /// displacement gives the lateral strain (docs/cases.md §1, Poisson's ratio).
   std::vector<Index> face_left, face_right;
   /// The Laguerre cells' boundary pieces on the left and right faces (end plates, §4.4).
   std::vector<BoundaryEdge> side_edges;

@@ -1,6 +1,6 @@
-// Physics invariants of the elastic model (STYLE.md lesson 10): the two-disc oscillation
+// Physics invariants of the elastic model (docs/architecture.md lesson 10): the two-disc oscillation
 // period, energy conservation without damping, rigid-body motion without force, and the
-// closed-form moduli of a Laguerre assembly with balanced platen reactions (MODEL.md §1–2).
+// closed-form moduli of a Laguerre assembly with balanced platen reactions (docs/model.md §1–2).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Specimen-level behaviour of the softening law (MODEL.md §2.4, §3.3): the mortar specimen
+// Specimen-level behaviour of the softening law (docs/model.md §2.4, §3.3): the mortar specimen
 // has a peak and softens after it, cracks appear, and a halved loading rate gives the same
 // curve within a tolerance established by a rate-convergence study (see the comment below).
 #include <gtest/gtest.h>

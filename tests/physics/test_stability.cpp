@@ -1,4 +1,4 @@
-// Stability suite, short cases (MODEL.md §5): stiff and extreme settings must either run
+// Stability suite, short cases (docs/model.md §5): stiff and extreme settings must either run
 // stably (finite state, kinetic energy bounded by the energy put in, energy balance kept) or
 // be refused with a clear message — and a deliberately unstable run must be caught.
 // Bar cases (K = 1000, 1e6, steel–mortar contrast) are in tests/system/test_connectors.cpp.
@@ -151,7 +151,7 @@ TEST(Stability, GuardCatchesDensityScalingWithMassesTooSmall) {
   EXPECT_THROW(run_guarded(w, s, 5000), InstabilityError);
 }
 
-// A bar held by a single particle (MODEL.md §5's "single particle linked to a bar"): the
+// A bar held by a single particle (docs/model.md §5's "single particle linked to a bar"): the
 // largest mass and stiffness contrast a link can meet — one light disc against a whole
 // steel bar's nodes, through a strong (K = 1000) or extreme (K = 1e6) interface. Density
 // scaling and real masses must both stay finite with kinetic energy bounded by the work.

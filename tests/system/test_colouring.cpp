@@ -1,4 +1,4 @@
-// Colouring invariant (STYLE.md lesson 2): no two items of a batch share a body; every item
+// Colouring invariant (docs/architecture.md lesson 2): no two items of a batch share a body; every item
 // appears exactly once; batches are contiguous and keyed; fixed bodies take no colour.
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// Steel connectors in a particle assembly (MODEL.md §4): links, plates, the reinforced step
+// Steel connectors in a particle assembly (docs/model.md §4): links, plates, the reinforced step
 // through FrameModule's public API (tests/system/connector_harness.hpp), on the small
 // bar-block scene (cases/quick/bar-block.toml). Physical invariants over golden numbers
-// (STYLE.md lesson 10): rigid motion, action–reaction, transfer and slip, the bond cap,
+// (docs/architecture.md lesson 10): rigid motion, action–reaction, transfer and slip, the bond cap,
 // compression-only plates, stability and determinism.
 #include <gtest/gtest.h>
 
@@ -216,7 +216,7 @@ TEST(Connectors, ValidationNamesTheKey) {
 }
 
 // Rigid motion of the bar and its particles (translation + finite rotation, 1 rad over 50
-// steps) must leave every link spring and element unloaded (MODEL.md §4.3: the Hermite
+// steps) must leave every link spring and element unloaded (docs/model.md §4.3: the Hermite
 // interpolation reproduces rigid motion; the springs live in the turning chord frame).
 TEST(Connectors, RigidBodyMotionCreatesNoInterfaceForce) {
   Reinforced r(block_case(BondKind::Strong, false));
@@ -267,7 +267,7 @@ TEST(Connectors, RigidBodyMotionCreatesNoInterfaceForce) {
   EXPECT_GT(std::fabs(fm.link.hist[0].F_a) + std::fabs(fm.link.hist[0].F_t), 1e-6 * scale);
 }
 
-// Action–reaction (MODEL.md §4.3): the loads a link puts on its particle and on its nodes
+// Action–reaction (docs/model.md §4.3): the loads a link puts on its particle and on its nodes
 // cancel in force and in moment; summed over all links (and the self-balanced elements).
 TEST(Connectors, InterfaceForcesBalance) {
   Case cs = block_case(BondKind::Strong, false);
@@ -304,7 +304,7 @@ TEST(Connectors, InterfaceForcesBalance) {
   EXPECT_LT(norm(Fp - Fl), 1e-12 * scale) << "sum over links of the particle loads = −sum of node shares";
 }
 
-// Pull-out (MODEL.md §4.3): the bar's right end is pulled 40 µm (slowly) and held. With SB
+// Pull-out (docs/model.md §4.3): the bar's right end is pulled 40 µm (slowly) and held. With SB
 // the whole pull goes through the links into the block (the platens react it) and the bar
 // does not slip; with WB the bar slips through the block and transfers less.
 //
@@ -348,7 +348,7 @@ TEST(Connectors, BondPlateauCapsTheBondForce) {
   EXPECT_LT(o.block, 1.5 * o.bond_cap);
 }
 
-// End plates (MODEL.md §4.4): compression only. A bar with no bond, its left end free, is
+// End plates (docs/model.md §4.4): compression only. A bar with no bond, its left end free, is
 // pushed 20 µm into the block by its right end, then pulled back 40 µm: the right plate
 // pushes while closing and lets go entirely once open; the left plate, carried away from its
 // face first, closes on the way back and pushes then. No plate ever pulls.
@@ -427,11 +427,11 @@ StabilityResult compress(double K, int steps, double mass_factor = 1.0) {
 }
 }  // namespace
 
-// MODEL.md §5: SB (K = 1000) and K = 1e6 stay stable under density scaling.
+// docs/model.md §5: SB (K = 1000) and K = 1e6 stay stable under density scaling.
 TEST(Connectors, StableUnderDensityScalingStrongAndExtremeBond) {
   for (const double K : {1000.0, 1e6}) {
     const StabilityResult o = compress(K, 10000);
-    // "No energy growth" as MODEL.md §5 means it: no kinetic energy without a matching
+    // "No energy growth" as docs/model.md §5 means it: no kinetic energy without a matching
     // work input, i.e. the energy balance closes (the softening law cracks contacts, so
     // the kinetic energy itself has physical bursts).
     EXPECT_TRUE(o.finite) << "K = " << K;
@@ -443,7 +443,7 @@ TEST(Connectors, StableUnderDensityScalingStrongAndExtremeBond) {
   EXPECT_FALSE(bad.finite && bad.ke_second < 10 * bad.ke_first);
 }
 
-// Real masses (MODEL.md §1): the critical step includes the nodes and links; a perturbed
+// Real masses (docs/model.md §1): the critical step includes the nodes and links; a perturbed
 // scene then loses energy (damped), while a step far above it blows up.
 TEST(Connectors, RealMassCriticalStepKeepsStiffLinksStable) {
   auto run = [](double dt_factor, double* dt_out, std::string* who) {

@@ -1,4 +1,4 @@
-// Determinism is a feature (STYLE.md lesson 3): the state after N steps is bitwise the same
+// Determinism is a feature (docs/architecture.md lesson 3): the state after N steps is bitwise the same
 // at 1 and 2 threads, and the coloured batch loop equals the serial reference loop.
 #include <gtest/gtest.h>
 

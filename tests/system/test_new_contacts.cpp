@@ -1,4 +1,4 @@
-// New unbonded contacts (MODEL.md §2.1, materials.new_contacts): closed-form collisions and
+// New unbonded contacts (docs/model.md §2.1, materials.new_contacts): closed-form collisions and
 // friction, a disc caught by a platen it never touched, and — on a crushed specimen where
 // they really form — thread-count independence, the serial reference path, the energy
 // balance, and "costs nothing when off".

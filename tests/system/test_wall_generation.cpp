@@ -1,4 +1,4 @@
-// Wall particles (MODEL.md §3.1 step 2) on the quick wall: every particle inside its region,
+// Wall particles (docs/model.md §3.1 step 2) on the quick wall: every particle inside its region,
 // no overlap beyond the packing tolerance, packing fractions, determinism across seeds and
 // thread counts, stones read from a file, and the Laguerre contacts over the whole assembly
 // (§2.1, §3.1 step 3) giving s–s, m–s and m–m contacts and no hidden particle.
@@ -172,7 +172,7 @@ TEST(WallGeneration, LaguerreContactsOfAllTypes) {
   EXPECT_GT(count[static_cast<int>(ContactType::SS)], 100u);
   EXPECT_GT(count[static_cast<int>(ContactType::MS)], 100u);
   EXPECT_GT(count[static_cast<int>(ContactType::MM)], 1000u);
-  // about 3 contacts per particle (MODEL.md §3.1)
+  // about 3 contacts per particle (docs/model.md §3.1)
   const double per = static_cast<double>(lag.edges.size()) / static_cast<double>(w.discs.size());
   EXPECT_GT(per, 2.5);
   EXPECT_LT(per, 3.2);

@@ -137,7 +137,7 @@ expected_cols = ["name", "status", "layout", "bond", "plates", "d_mm", "peak_str
                  "bar_max_abs_stress_MPa", "cracks_at_peak", "cracked_in_compression_at_peak", "cracks_at_end",
                  "cracked_in_compression_at_end", "final_disp_mm", "steps", "wall_seconds", "commit"]
 header = list(table[0].keys()) if table else []
-check(all(c in header for c in expected_cols), f"summary.csv has the CASES.md §2 columns "
+check(all(c in header for c in expected_cols), f"summary.csv has the docs/cases.md §2 columns "
       f"(missing: {[c for c in expected_cols if c not in header]})")
 check(all(v not in ("", None) for t in table for v in t.values()), "summary.csv: every cell filled")
 for t in table:

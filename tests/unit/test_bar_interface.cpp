@@ -1,4 +1,4 @@
-// Bar–particle interface kernel (MODEL.md §4.3, §4.5): Hermite shape functions, rigid
+// Bar–particle interface kernel (docs/model.md §4.3, §4.5): Hermite shape functions, rigid
 // motion without force, exact action–reaction between particle and nodes, axial bond
 // plateau, stiffness bounds against the kernel's own stiffness matrix.
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@ namespace pm2d {
 namespace {
 
 constexpr Real kPi = 3.14159265358979323846;
-// Steel connector (MODEL.md §4.1): 2 bars Ø12 mm, element length 0.40 m / 20; SB bond.
+// Steel connector (docs/model.md §4.1): 2 bars Ø12 mm, element length 0.40 m / 20; SB bond.
 const FrameSection kSec = make_bar_section(200e9, 590e6, 2, 0.012);
 constexpr Real kLe = 0.02, kK = 1000, kTau = 2.0e6, kR = 0.004;
 
@@ -163,7 +163,7 @@ TEST(BarInterface, ParticleAndNodeLoadsBalance) {
   EXPECT_LT(worst_m, 1e-12);
 }
 
-// Axial bond (MODEL.md §4.3): F_a grows by k_a Δx_a up to τ_b π d n 2R, then stays there;
+// Axial bond (docs/model.md §4.3): F_a grows by k_a Δx_a up to τ_b π d n 2R, then stays there;
 // reversing the slip unloads elastically; the transverse spring is not capped.
 TEST(BarInterface, AxialBondPlateau) {
   const BarInterfaceParams prm = params();

@@ -106,7 +106,7 @@ vtk = false
 }
 
 TEST_F(CaseFile, NewContactsOptionFromFileAndSet) {
-  // MODEL.md §2.1's optional overlap contacts: off by default, on from a file or --set, and a
+  // docs/model.md §2.1's optional overlap contacts: off by default, on from a file or --set, and a
   // value that is not a boolean is refused naming the key.
   EXPECT_FALSE(Case{}.materials.new_contacts);
   const std::string p = write("nc.toml", "[run]\nname = \"x\"\n[materials]\nnew_contacts = true\n");

@@ -1,4 +1,4 @@
-// Unit tests of the stateless contact law (kernels/contact_law.hpp, MODEL.md §2.2–2.6).
+// Unit tests of the stateless contact law (kernels/contact_law.hpp, docs/model.md §2.2–2.6).
 // One contact is driven through prescribed displacement paths in small increments and
 // compared with closed forms of the bilinear law; energy tolerances are derived from the
 // step size (trapezoidal error at a kink of the force–displacement curve).
@@ -18,7 +18,7 @@ namespace {
 
 using namespace pm2d::law;
 
-// MODEL.md §2.5 defaults (fracture energies in J/m², the N/mm reading).
+// docs/model.md §2.5 defaults (fracture energies in J/m², the N/mm reading).
 Params stone() { return make_params(8.60e9, 0.11, 8.90e6, 35.7e6, 1.0, 383.8, 56140.3, 0.0); }
 Params mortar() { return make_params(0.09e9, 0.43, 0.16e6, 0.16e6, 1.0, 1.3, 3.0, 0.80e6); }
 // The source table read literally ("N/m"): every contact brittle.

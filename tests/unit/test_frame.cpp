@@ -1,4 +1,4 @@
-// Corotational frame element and frame module (MODEL.md §4.1, §4.5, §1): closed forms
+// Corotational frame element and frame module (docs/model.md §4.1, §4.5, §1): closed forms
 // solved by dynamic relaxation (damped leap-frog with density-scaled masses), patch tests
 // of one element, axial yield plateau and a plastic hinge.
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 namespace pm2d {
 namespace {
 
-// Steel connector of MODEL.md §4.1 / the brief: E = 200 GPa, σ_y = 590 MPa, 2 bars Ø12 mm,
+// Steel connector of docs/model.md §4.1: E = 200 GPa, σ_y = 590 MPa, 2 bars Ø12 mm,
 // bar length 0.40 m in 20 elements.
 constexpr Real kE = 200e9, kSy = 590e6, kD = 0.012, kN = 2, kL = 0.40;
 constexpr Real kPi = 3.14159265358979323846;
@@ -325,7 +325,7 @@ TEST(Frame, AxialBarElasticAndYieldPlateau) {
   for (const auto& h : c.s.elements.hist) EXPECT_NEAR(h.N, 0.5 * Ny, 1e-8 * Ny);
 }
 
-// Plastic hinge (MODEL.md §4.1, M_p = σ_y n d³/6). Tip load ramped to P = 1.02 M_p/L > the
+// Plastic hinge (docs/model.md §4.1, M_p = σ_y n d³/6). Tip load ramped to P = 1.02 M_p/L > the
 // small-deflection plastic limit M_p/L. The fixed-end moment rises elastically and then
 // sits on M_p (never above); a hinge forms in element 0 at the support only (the moment
 // one element further is ≈ (1 − L_e/L) P L < M_p) and the bar turns about it until, by

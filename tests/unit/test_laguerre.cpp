@@ -1,4 +1,4 @@
-// Laguerre (power) diagram contacts (MODEL.md §2.1): power-diagram identities, lattices,
+// Laguerre (power) diagram contacts (docs/model.md §2.1): power-diagram identities, lattices,
 // contact count of a dense packing, order independence.
 #include <gtest/gtest.h>
 
@@ -61,7 +61,7 @@ TEST(Laguerre, IdentitiesOnDensePacking) {
   EXPECT_TRUE(std::is_sorted(res.edges.begin(), res.edges.end(), [](auto& u, auto& v) {
     return u.a != v.a ? u.a < v.a : u.b < v.b;
   }));
-  // About 3 contacts per particle (MODEL.md §3.1): edges / particles ≈ 2.5–3.
+  // About 3 contacts per particle (docs/model.md §3.1): edges / particles ≈ 2.5–3.
   const double ratio = static_cast<double>(res.edges.size()) / static_cast<double>(p.r.size());
   EXPECT_GT(ratio, 2.5);
   EXPECT_LT(ratio, 3.0);

@@ -1,4 +1,4 @@
-// Disc packing (MODEL.md §3.1 step 2): density, no overlap, containment, determinism.
+// Disc packing (docs/model.md §3.1 step 2): density, no overlap, containment, determinism.
 #include <gtest/gtest.h>
 
 #include <cmath>

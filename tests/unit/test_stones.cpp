@@ -1,4 +1,4 @@
-// Wall stones (MODEL.md §3.1 step 1): generated layout (area fraction, no overlap, inside
+// Wall stones (docs/model.md §3.1 step 1): generated layout (area fraction, no overlap, inside
 // the domain and off the platens, two leaves, through-stones, determinism), the CGAL polygon
 // helpers, and the stones-file reader with every kind of bad file.
 #include <gtest/gtest.h>
