@@ -7,11 +7,13 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
+#include "contacts/colouring.hpp"
 #include "frame/frame_module.hpp"
 #include "interface/links.hpp"
 #include "io/atomic_file.hpp"
@@ -95,6 +97,7 @@ void read_assembly(World& w, RunState&, ByteReader& in) {
   w.side_edges.resize(in.count(21));
   for (BoundaryEdge& e : w.side_edges) {
     e.p = in.get<Index>(); e.side = in.get<Side>(); e.s0 = in.get<double>(); e.s1 = in.get<double>();
+    if (static_cast<std::uint8_t>(e.side) > static_cast<std::uint8_t>(Side::Left)) in.fail("side edge of an invalid side");
   }
   w.stones.resize(in.count(8));
   for (auto& poly : w.stones) poly = in.vec<V2>();
@@ -112,10 +115,15 @@ void write_batches(const std::vector<Batch>& b, ByteWriter& out) {
   }
 }
 
-std::vector<Batch> read_batches(ByteReader& in, std::size_t items) {
-  std::vector<Batch> b(in.count(11));
+/// The batches of a contact store whose items have the contact types TYPE and the bodies
+/// A, B (kNone: none). Besides tiling the store, a batch's key must be the type of each of
+/// its items (it selects the law, an index into the law table), and no two items of a
+/// parallel batch may share a body (the force loop would race).
+std::vector<Batch> read_batches(ByteReader& in, std::span<const ContactType> type, std::span<const Index> a,
+                                std::span<const Index> b, Index bodies) {
+  std::vector<Batch> bt(in.count(11));
   Index next = 0;
-  for (Batch& x : b) {
+  for (Batch& x : bt) {
     x.begin = in.get<Index>();
     x.end = in.get<Index>();
     x.key = in.get<std::uint8_t>();
@@ -123,8 +131,25 @@ std::vector<Batch> read_batches(ByteReader& in, std::size_t items) {
     if (x.begin != next || x.end < x.begin) in.fail("batches do not tile the store");
     next = x.end;
   }
-  if (static_cast<std::size_t>(next) != items) in.fail("batches do not cover the store");
-  return b;
+  if (static_cast<std::size_t>(next) != type.size()) in.fail("batches do not cover the store");
+  for (std::size_t k = 0; k < bt.size(); ++k) {
+    if (bt[k].key >= kContactTypes) in.fail(fmt::format("batch {} has an invalid law key {}", k, bt[k].key));
+    for (Index i = bt[k].begin; i < bt[k].end; ++i)
+      if (static_cast<std::uint8_t>(type[i]) != bt[k].key)
+        in.fail(fmt::format("item {} of type {} lies in batch {} of key {}", i, static_cast<int>(type[i]), k,
+                            bt[k].key));
+  }
+  const int conflict = find_batch_conflict(a, b, bt, bodies);
+  if (conflict >= 0) in.fail(fmt::format("two items of batch {} share a particle", conflict));
+  return bt;
+}
+
+/// Contact types are indices into the law table: each must be one of ALLOWED.
+void check_types(ByteReader& in, std::span<const ContactType> type, std::initializer_list<ContactType> allowed,
+                 const char* store) {
+  for (std::size_t i = 0; i < type.size(); ++i)
+    if (std::find(allowed.begin(), allowed.end(), type[i]) == allowed.end())
+      in.fail(fmt::format("{} {} has invalid contact type {}", store, i, static_cast<int>(type[i])));
 }
 
 template <class V>
@@ -136,7 +161,18 @@ void check_indices(ByteReader& in, const V& col, std::size_t n, const char* what
 // --- particles, contacts, walls, wall contacts -----------------------------------------
 
 void write_particles(World& w, const RunState&, ByteWriter& out) { write_columns(w.P, out); }
-void read_particles(World& w, RunState&, ByteReader& in) { read_columns(w.P, in); }
+void read_particles(World& w, RunState&, ByteReader& in) {
+  read_columns(w.P, in);
+  for (std::size_t i = 0; i < w.P.size(); ++i)
+    if (w.P.material[i] != Material::Stone && w.P.material[i] != Material::Mortar)
+      in.fail(fmt::format("particle {} has invalid material {}", i, static_cast<int>(w.P.material[i])));
+  // The face lists of the assembly section (read before the particles) index them.
+  check_indices(in, w.face_left, w.P.size(), "left face particle");
+  check_indices(in, w.face_right, w.P.size(), "right face particle");
+  for (const BoundaryEdge& e : w.side_edges)
+    if (e.p < 0 || static_cast<std::size_t>(e.p) >= w.P.size())
+      in.fail(fmt::format("side edge particle index {} out of range [0, {})", e.p, w.P.size()));
+}
 
 void write_contacts(World& w, const RunState&, ByteWriter& out) {
   write_columns(w.C, out);
@@ -146,7 +182,8 @@ void read_contacts(World& w, RunState&, ByteReader& in) {
   read_columns(w.C, in);
   check_indices(in, w.C.a, w.P.size(), "particle");
   check_indices(in, w.C.b, w.P.size(), "particle");
-  w.C.batches = read_batches(in, w.C.size());
+  check_types(in, w.C.type, {ContactType::SS, ContactType::MS, ContactType::MM}, "contact");
+  w.C.batches = read_batches(in, w.C.type, w.C.a, w.C.b, static_cast<Index>(w.P.size()));
 }
 
 // Wall is not a field-table store: its members are listed here by hand.
@@ -183,7 +220,9 @@ void read_wall_contacts(World& w, RunState&, ByteReader& in) {
   check_indices(in, w.WC.p, w.P.size(), "particle");
   for (const auto k : w.WC.wall)
     if (k >= w.walls.size()) in.fail(fmt::format("wall index {} out of range [0, {})", k, w.walls.size()));
-  w.WC.batches = read_batches(in, w.WC.size());
+  check_types(in, w.WC.type, {ContactType::Platen, ContactType::Plate}, "wall contact");
+  const std::vector<Index> none(w.WC.size(), kNone);
+  w.WC.batches = read_batches(in, w.WC.type, w.WC.p, none, static_cast<Index>(w.P.size()));
 }
 
 // --- frame module: bars, nodes, elements ("frame"), bar–particle links, end plates -------
