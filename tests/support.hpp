@@ -1,6 +1,9 @@
 // Helpers shared by the system and physics tests: hand-built scenes and small runs.
 #pragma once
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "io/case_file.hpp"
@@ -8,6 +11,18 @@
 #include "solver/solver.hpp"
 
 namespace pm2d::testing {
+
+/// A file's bytes, and a file written from bytes (the system tests' file helpers).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+inline void spit(const std::filesystem::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << s;
+}
 
 inline std::string case_path(const std::string& rel) { return std::string(PM2D_CASES_DIR) + "/" + rel; }
 

@@ -40,16 +40,6 @@ namespace {
 
 const fs::path kRoot = fs::temp_directory_path() / fmt::format("pm2d-ckpt-test-{}", ::getpid());
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-void spit(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << s;
-}
 
 /// Starts pm2d ARGS with stdout+stderr into LOG and extra environment ENV; returns the pid.
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {

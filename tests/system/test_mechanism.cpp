@@ -52,12 +52,6 @@ void displace(World& w, F f) {
   for (std::size_t i = 0; i < w.P.size(); ++i) w.P.x[i] = w.P.x0[i] + f(w.P.x0[i], w.P.y0[i]);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// A CSV file as columns of doubles by name.
 std::map<std::string, std::vector<double>> read_csv(const fs::path& p) {

@@ -39,16 +39,6 @@ namespace {
 
 const fs::path kRoot = fs::temp_directory_path() / fmt::format("pm2d-robustness-test-{}", ::getpid());
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-void spit(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << s;
-}
 
 struct Outcome {
   int code = 0;            ///< exit code, or 128 + signal
