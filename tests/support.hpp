@@ -1,6 +1,10 @@
 // Helpers shared by the system and physics tests: hand-built scenes and small runs.
 #pragma once
 #include <cmath>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,6 +27,35 @@ inline void spit(const std::filesystem::path& p, const std::string& s) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out << s;
 }
+
+#ifdef PM2D_BINARY
+/// Starts the pm2d binary with ARGS, stdout into OUT and stderr into ERR (the same file when
+/// ERR is empty), with the extra environment ENV ("KEY=value"); returns the pid.
+inline pid_t spawn_pm2d(const std::vector<std::string>& args, const std::filesystem::path& out,
+                        const std::filesystem::path& err = {}, const std::vector<std::string>& env = {}) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fe = err.empty() ? fo : ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fo, 1);
+    ::dup2(fe, 2);
+    for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(PM2D_BINARY));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(PM2D_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+/// Waits for PID: its exit code, or 128 + the signal that ended it.
+inline int wait_code(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+#endif
 
 inline std::string case_path(const std::string& rel) { return std::string(PM2D_CASES_DIR) + "/" + rel; }
 

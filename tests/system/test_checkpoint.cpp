@@ -41,28 +41,6 @@ namespace {
 const fs::path kRoot = fs::temp_directory_path() / fmt::format("pm2d-ckpt-test-{}", ::getpid());
 
 
-/// Starts pm2d ARGS with stdout+stderr into LOG and extra environment ENV; returns the pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(PM2D_BINARY));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(PM2D_BINARY, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-int wait_code(pid_t pid) {
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
 /// Decoding BYTES must throw a CheckpointError whose message holds MESSAGE and the file
 /// name, and leave the target World (hash BEFORE) and run state (rate 42) untouched.
 void expect_rejected(const std::string& bytes, const std::string& what, const std::string& message, World& target,
@@ -79,7 +57,7 @@ void expect_rejected(const std::string& bytes, const std::string& what, const st
 }
 
 int run_pm2d(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {
-  return wait_code(spawn(args, log, env));
+  return wait_code(spawn_pm2d(args, log, {}, env));
 }
 
 /// The case of these tests: tiny specimen loaded fast enough to crack within 1200 steps,
@@ -471,7 +449,7 @@ TEST_F(Checkpoint, SigtermWritesACheckpointThatResumesToTheSameState) {
   const std::vector<std::string> slow = {"--set", "loading.rate=2e-8", "--set", "run.max_steps=40000",
                                          "--set", "output.every_steps=2000", "--set", "output.vtk=false",
                                          "--set", "checkpoint.every_steps=0"};
-  const pid_t pid = spawn(case_args(d, slow), kRoot / "sigterm.log");
+  const pid_t pid = spawn_pm2d(case_args(d, slow), kRoot / "sigterm.log");
   const auto t0 = std::chrono::steady_clock::now();
   while (std::count(std::istreambuf_iterator<char>(*std::make_unique<std::ifstream>(d / "curve.csv")),
                     std::istreambuf_iterator<char>(), '\n') < 2 &&

@@ -31,31 +31,11 @@ namespace {
 const fs::path kRoot = fs::temp_directory_path() / fmt::format("pm2d-hardening-test-{}", ::getpid());
 
 
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(PM2D_BINARY));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(PM2D_BINARY, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-int wait_code(pid_t pid) {
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
 /// Runs pm2d ARGS; returns the exit code, the output in *OUT.
 int pm2d(const std::vector<std::string>& args, std::string* out = nullptr) {
   static int n = 0;
   const fs::path log = kRoot / fmt::format("cmd-{}.log", ++n);
-  const int code = wait_code(spawn(args, log));
+  const int code = wait_code(spawn_pm2d(args, log));
   if (out) *out = slurp(log);
   return code;
 }
@@ -103,7 +83,7 @@ class Hardening : public ::testing::Test {
 // and the holder's pid); SIGHUP stops the run like SIGTERM (checkpoint, exit 3).
 TEST_F(Hardening, FolderLockRefusesASecondWriterAndSighupCheckpoints) {
   const fs::path d = kRoot / "locked";
-  const pid_t first = spawn(long_run(d), kRoot / "locked-first.log");
+  const pid_t first = spawn_pm2d(long_run(d), kRoot / "locked-first.log");
   ASSERT_TRUE(wait_running(d)) << slurp(kRoot / "locked-first.log");
   const std::string pid = std::to_string(first);
   std::string out;
@@ -271,7 +251,7 @@ TEST_F(Hardening, ZeroShearStiffnessHasFiniteEnergies) {
 // Item 8: the output folder deleted under a run stops it with a message and a failure code.
 TEST_F(Hardening, DeletedOutputFolderStopsTheRun) {
   const fs::path d = kRoot / "deleted";
-  const pid_t p = spawn(long_run(d), kRoot / "deleted.log");
+  const pid_t p = spawn_pm2d(long_run(d), kRoot / "deleted.log");
   ASSERT_TRUE(wait_running(d)) << slurp(kRoot / "deleted.log");
   fs::remove_all(d);
   const int code = wait_code(p);

@@ -51,19 +51,7 @@ struct Outcome {
 Outcome pm2d(const std::vector<std::string>& args, double limit) {
   static int n = 0;
   const fs::path out = kRoot / fmt::format("cmd-{}.out", ++n), err = kRoot / fmt::format("cmd-{}.err", n);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fo, 1);
-    ::dup2(fe, 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(PM2D_BINARY));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(PM2D_BINARY, argv.data());
-    ::_exit(127);
-  }
+  const pid_t pid = spawn_pm2d(args, out, err);
   Outcome o;
   int st = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit);
