@@ -17,20 +17,6 @@
 namespace pm2d {
 namespace {
 
-const char* type_label(KeyType t) {
-  switch (t) {
-    case KeyType::Double: return "float";
-    case KeyType::Int: return "integer";
-    case KeyType::UInt64: return "integer";
-    case KeyType::Bool: return "bool";
-    case KeyType::String: return "string";
-    case KeyType::Enum: return "enum";
-    case KeyType::DoubleList: return "list of floats";
-    case KeyType::IntList: return "list of integers";
-  }
-  return "?";
-}
-
 std::string number(double v) {
   if (std::isinf(v)) return v > 0 ? "∞" : "−∞";
   return fmt::format("{}", v);
@@ -102,7 +88,7 @@ std::string keys_markdown() {
       table = t;
       first = false;
     }
-    out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", k.key, type_label(k.type),
+    out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", k.key, key_type_name(k.type),
                        cell(format_key(defaults, k.key)), cell(allowed(k)), cell(k.doc));
   }
   return out;

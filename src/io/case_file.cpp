@@ -740,6 +740,8 @@ class Loader {
 
 }  // namespace
 
+const char* key_type_name(KeyType t) { return type_name(t); }
+
 const std::vector<KeyInfo>& case_schema() {
   static const std::vector<KeyInfo> s = [] {
     std::vector<KeyInfo> v;

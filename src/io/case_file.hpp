@@ -33,6 +33,9 @@ struct KeyInfo {
 /// The schema, in file order.
 const std::vector<KeyInfo>& case_schema();
 
+/// The name of a key type in messages and in the key reference ("float", "list of integers").
+const char* key_type_name(KeyType t);
+
 /// Loads PATH (after its `base = "..."` chain, each relative to the file naming it), then
 /// applies OVERRIDES ("dotted.key=value", value a TOML scalar or array; strings may be
 /// bare). run.name defaults to the stem of PATH. Throws InputError.
