@@ -22,6 +22,7 @@
 
 #include "forces/forces.hpp"
 #include "io/case_file.hpp"
+#include "modules/new_contacts/new_contacts.hpp"
 #include "scene/assemble.hpp"
 #include "solver/solver.hpp"
 
@@ -97,8 +98,8 @@ void BM_StepNewContacts(benchmark::State& st) {
   }
   World w = *base;
   run_steps(st, w);
-  st.counters["new_candidates"] = static_cast<double>(w.newc->pairs.size() + w.newc->walls.size());
-  st.counters["rebuilds"] = static_cast<double>(w.newc->rebuilds());
+  st.counters["new_candidates"] = static_cast<double>(w.modules.find<NewContacts>()->pairs.size() + w.modules.find<NewContacts>()->walls.size());
+  st.counters["rebuilds"] = static_cast<double>(w.modules.find<NewContacts>()->rebuilds());
 }
 BENCHMARK(BM_StepNewContacts)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -206,18 +206,4 @@ inline FrameElementBounds frame_element_bounds(const FrameSection& sec, Real L0)
   return {2 * EA / L0 + 24 * EI / L3 + 12 * EI / L2, 6 * EI / L0 + 12 * EI / L2};
 }
 
-/// Local non-viscous damping force of docs/model.md §1: −α |F| sign(v) (zero when v = 0).
-inline Real local_damping(Real f, Real v, Real alpha) {
-  const Real s = v > 0 ? Real(1) : (v < 0 ? Real(-1) : Real(0));
-  return -alpha * std::fabs(f) * s;
-}
-
-/// One leap-frog update of one degree of freedom (docs/model.md §1): v(n+½) = v(n−½) +
-/// Δt (F + F_d)/m with F_d from the sign of v(n−½), then x(n+1) = x(n) + Δt v(n+½).
-/// inv_m = 0 means a prescribed DOF: its velocity is kept, its position advances with it.
-inline void leapfrog_dof(Real& x, Real& v, Real f, Real inv_m, Real alpha, Real dt) {
-  v += dt * (f + local_damping(f, v, alpha)) * inv_m;
-  x += dt * v;
-}
-
 }  // namespace pm2d

@@ -11,6 +11,8 @@
 #include <string>
 
 #include "io/case_file.hpp"
+#include "modules/bars/bars_module.hpp"
+#include "modules/new_contacts/new_contacts.hpp"
 #include "scene/assemble.hpp"
 #include "solver/solver.hpp"
 
@@ -56,6 +58,10 @@ inline int wait_code(pid_t pid) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 #endif
+
+/// A scene's bars module or new-contact module, or null when it has none.
+inline FrameModule* bars_of(const World& w) { return w.modules.find<FrameModule>(); }
+inline NewContacts* newc_of(const World& w) { return w.modules.find<NewContacts>(); }
 
 inline std::string case_path(const std::string& rel) { return std::string(PM2D_CASES_DIR) + "/" + rel; }
 

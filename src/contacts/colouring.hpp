@@ -1,6 +1,7 @@
-// Colouring of the items that write forces to bodies (contacts, wall contacts, later bar
-// links and frame elements) into conflict-free batches (docs/architecture.md lesson 2, after Box2D v3's
-// constraint graph).
+// Colouring of the items that write forces to bodies (pair contacts, wall contacts) into
+// conflict-free batches (docs/architecture.md lesson 2, after Box2D v3's constraint graph).
+// Bar links and frame elements need no colouring: a particle has at most one link, and the
+// elements run in even/odd batches (src/modules/bars/bars_module.hpp).
 //
 //   items (a_i, b_i, key_i) ──greedy──▶ colour c_i ∈ [0, max_colours) or overflow
 //        │                                  (lowest colour free at both bodies; a 64-bit

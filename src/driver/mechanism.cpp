@@ -76,8 +76,7 @@ MechanismOutput::MechanismOutput(std::string dir, const World& w)
   const double H = w.cs.specimen.height;
   const int nb = mechanism_bands(H);
   for (int k = 0; k < nb; ++k) bands_.push_back(face_band(w, H * k / nb, H * (k + 1) / nb));
-  if (w.frame)
-    for (double h : w.frame->level_heights)
+  for (double h : w.cs.bars.levels)  // the bar levels (none without bars)
       levels_.push_back(face_band(w, std::max(0.0, h - kLevelHalf), std::min(H, h + kLevelHalf)));
   kind_.resize(w.C.size());
   for (std::size_t i = 0; i < w.C.size(); ++i) {

@@ -1,14 +1,17 @@
 #include "driver/outputs.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <map>
 
 #include "core/build_info.hpp"
 #include "driver/mechanism.hpp"
 #include "io/case_file.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
+#include "modules/bars/bars_module.hpp"
 #include "scene/assemble.hpp"
 
 namespace pm2d {
@@ -27,8 +30,8 @@ const std::vector<std::string>& RunOutputs::curve_columns() {
 
 struct RunOutputs::Vtk {
   PvdSeries particles, contacts, platens;
-  std::unique_ptr<PvdSeries> bars, plates;  ///< only with bars
-  std::unique_ptr<PvdSeries> newc;          ///< only with materials.new_contacts
+  /// The modules' series (bars, plates, new contacts …), by name, created at their first frame.
+  std::map<std::string, std::unique_ptr<PvdSeries>> modules;
   int index = 0;
   std::uint64_t last_step = ~0ull;
   explicit Vtk(const std::string& dir)
@@ -96,7 +99,8 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
     throw std::runtime_error(fmt::format("resume: {} curve rows but {} checkpointed points", c.curve_rows, points.size()));
   mech_ = std::make_unique<MechanismOutput>(dir_, *world_);  // first: the curve rewrite below must find it
   mech_->resume(c.curve_rows, points);
-  if (world_->frame && fs::exists(fs::path(dir_) / "bars.csv")) {  // one row per level per curve row
+  const FrameModule* bars = world_->modules.find<FrameModule>();
+  if (bars && fs::exists(fs::path(dir_) / "bars.csv")) {  // one row per level per curve row
     // A run started before the whole-bar columns existed continues its file as it began
     // (five columns, no bar_profile.csv): rows of one file never change their layout.
     std::string header;
@@ -104,12 +108,12 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
     legacy_bars_ = first_line(fs::path(dir_) / "bars.csv") == header;
     bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(),
                                         legacy_bars_ ? kBarsLegacyColumns : bars_columns());
-    const std::size_t levels = world_->frame->bar_rows(*world_).size();
+    const std::size_t levels = bars->bar_rows(*world_).size();
     if (bars_->rows() >= c.curve_rows * levels) bars_->truncate_to_rows(c.curve_rows * levels);
   }
-  if (world_->frame && !legacy_bars_ && fs::exists(fs::path(dir_) / "bar_profile.csv")) {  // one row per element
+  if (bars && !legacy_bars_ && fs::exists(fs::path(dir_) / "bar_profile.csv")) {  // one row per element
     bar_profile_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bar_profile.csv").string(), bar_profile_columns());
-    const std::size_t elements = static_cast<std::size_t>(world_->frame->frame.elements.size());
+    const std::size_t elements = static_cast<std::size_t>(bars->frame.elements.size());
     if (bar_profile_->rows() >= c.curve_rows * elements) bar_profile_->truncate_to_rows(c.curve_rows * elements);
   }
   if (c.curve_rows > 0 || fs::exists(fs::path(dir_) / "curve.csv")) {
@@ -128,14 +132,17 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
     vtk_->particles.drop_after(t);
     vtk_->contacts.drop_after(t);
     vtk_->platens.drop_after(t);
-    // The optional modules' series (bars, plates, new contacts), when the run wrote them.
-    const std::string vdir = (fs::path(dir_) / "vtk").string();
-    const std::pair<const char*, std::unique_ptr<PvdSeries>*> optional[] = {
-        {"bars", &vtk_->bars}, {"plates", &vtk_->plates}, {"new-contacts", &vtk_->newc}};
-    for (const auto& [name, series] : optional) {
-      if (!fs::exists(fs::path(vdir) / (std::string(name) + ".pvd"))) continue;
-      *series = std::make_unique<PvdSeries>(vdir, name);
-      (*series)->drop_after(t);
+    // The modules' series: every other .pvd the run wrote.
+    const fs::path vdir = fs::path(dir_) / "vtk";
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(vdir))
+      if (e.path().extension() == ".pvd") names.push_back(e.path().stem().string());
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names) {
+      if (name == "particles" || name == "contacts" || name == "platens") continue;
+      auto series = std::make_unique<PvdSeries>(vdir.string(), name);
+      series->drop_after(t);
+      vtk_->modules[name] = std::move(series);
     }
     vtk_->index = static_cast<int>(c.vtk_frames);
     vtk_->last_step = c.vtk_last_step;
@@ -194,55 +201,20 @@ void RunOutputs::vtk_state(World& w, const Solver& s) {
                   {VtkField::scalar("wall", wid.data())});
   vtk_->platens.add(static_cast<double>(w.step), wf);
 
-  if (w.newc) new_contacts_vtk(w, dir.string(), tag);
-
-  if (w.frame) {
-    std::vector<std::string> files;
-    w.frame->vtk(w, dir.string(), tag, files);
-    for (const std::string& f : files) {
-      const bool is_bar = f.rfind("bars_", 0) == 0;
-      auto& series = is_bar ? vtk_->bars : vtk_->plates;
-      if (!series) series = std::make_unique<PvdSeries>(dir.string(), is_bar ? "bars" : "plates");
-      series->add(static_cast<double>(w.step), f);
-    }
+  std::vector<VtkFile> files;
+  w.modules.each([&](const Module& m) { m.vtk(w, dir.string(), tag, files); });
+  for (const VtkFile& f : files) {
+    auto& series = vtk_->modules[f.series];
+    if (!series) series = std::make_unique<PvdSeries>(dir.string(), f.series);
+    series->add(static_cast<double>(w.step), f.file);
   }
-}
-
-// The new contacts carrying force (materials.new_contacts) as segments: particle to particle,
-// and particle centre to its contact point on a platen (points: the particles, then those
-// contact points). Fields: normal and shear force (N), kind 0 pair / 1 platen.
-void RunOutputs::new_contacts_vtk(const World& w, const std::string& dir, const std::string& tag) {
-  const ParticleStore& P = w.P;
-  const NewContacts& m = *w.newc;
-  std::vector<double> px(P.x), py(P.y), fn, ft;
-  std::vector<std::int32_t> conn;
-  std::vector<std::uint8_t> kind;
-  for (std::size_t k = 0; k < m.pairs.size(); ++k) {
-    if (!(m.pairs.Fn[k] < 0)) continue;
-    conn.push_back(m.pairs.a[k]); conn.push_back(m.pairs.b[k]);
-    fn.push_back(m.pairs.Fn[k]); ft.push_back(m.pairs.Fs[k]); kind.push_back(0);
-  }
-  for (std::size_t k = 0; k < m.walls.size(); ++k) {
-    if (!(m.walls.Fn[k] < 0)) continue;
-    const Index a = m.walls.a[k];
-    const Wall& W = w.walls[m.walls.b[k]];
-    const V2 x{P.x[a], P.y[a]}, nw = W.normal(), xc = x + dot(W.X - x, nw) * nw;
-    conn.push_back(a); conn.push_back(static_cast<std::int32_t>(px.size()));
-    px.push_back(xc.x); py.push_back(xc.y);
-    fn.push_back(m.walls.Fn[k]); ft.push_back(m.walls.Fs[k]); kind.push_back(1);
-  }
-  const std::string f = "new-contacts_" + tag + ".vtu";
-  write_vtu_lines((fs::path(dir) / f).string(), px.size(), px.data(), py.data(), kind.size(), conn.data(),
-                  {VtkField::scalar("normal_force", fn.data()), VtkField::scalar("shear_force", ft.data()),
-                   VtkField::scalar("kind", kind.data())});
-  if (!vtk_->newc) vtk_->newc = std::make_unique<PvdSeries>(dir, "new-contacts");
-  vtk_->newc->add(static_cast<double>(w.step), f);
 }
 
 void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {
-  if (!w.frame) return;
+  const FrameModule* bars = w.modules.find<FrameModule>();
+  if (!bars) return;
   if (!bars_) bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(), bars_columns());
-  for (const BarRow& r : w.frame->bar_rows(w)) {
+  for (const BarRow& r : bars->bar_rows(w)) {
     if (legacy_bars_) bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa});
     else bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa, r.max_axial_stress_MPa,
                      r.max_fibre_stress_MPa, r.sum_N_over_load});
@@ -250,7 +222,7 @@ void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {
   if (legacy_bars_) return;
   if (!bar_profile_)
     bar_profile_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bar_profile.csv").string(), bar_profile_columns());
-  for (const BarProfileRow& r : w.frame->bar_profile())
+  for (const BarProfileRow& r : bars->bar_profile())
     bar_profile_->row({step, disp_mm, r.level, r.element, r.x_mid_m, r.N_kN, r.M_kNm, r.axial_stress_MPa,
                        r.extreme_fibre_stress_MPa});
 }
@@ -299,17 +271,15 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
   j.set("status", status);
   if (!message.empty()) j.set("message", message);
   j.set("case", w.cs.run.name);
-  j.set("peak_stress_MPa", s.peak_stress * 1e-6);
-  j.set("disp_at_peak_mm", s.disp_at_peak * 1e3);
+  j.set("peak_stress_MPa", s.ctl.peak_stress * 1e-6);
+  j.set("disp_at_peak_mm", s.ctl.disp_at_peak * 1e3);
   const Elastic el = fit_elastic(rec.points(), w.cs.specimen.height);
   j.set("E_initial_GPa", el.E * 1e-9);
   j.set("nu", el.nu);
   j.set("fit_points", el.points);
   model_keys(j, w);
-  j.set("bar_links", w.frame ? w.frame->links() : 0);
-  if (w.newc)  // materials.new_contacts: how many are in contact at the end, list rebuilds
-    j.object("new_contacts").set("pairs_in_contact", w.newc->active_pairs())
-        .set("platen_in_contact", w.newc->active_walls()).set("rebuilds", w.newc->rebuilds());
+  j.set("bar_links", 0);
+  w.modules.each([&](const Module& m) { m.summary(w, j); });  // e.g. bar_links, new_contacts
   j.set("steps", w.step);
   j.set("wall_seconds", wall_seconds);
   j.set("step_seconds", step_seconds);

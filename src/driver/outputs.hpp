@@ -40,7 +40,6 @@ class RunOutputs {
 
  private:
   /// DIR/new-contacts_TAG.vtu of the frame (materials.new_contacts only).
-  void new_contacts_vtk(const World& w, const std::string& dir, const std::string& tag);
   std::string dir_;
   std::unique_ptr<CsvWriter> curve_;
   std::unique_ptr<CsvWriter> bars_;

@@ -61,7 +61,7 @@ class Progress {
     double eta = (frac > 1e-9 && frac < 1) ? now * (1 - frac) / frac : 0.0;
     const std::string line = fmt::format(
         "step {:>9}  disp {:8.4f} mm  stress {:8.4f} MPa  peak {:8.4f} MPa  {:8.0f} steps/s  ETA {}",
-        w.step, s.disp() * 1e3, s.stress() * 1e-6, s.peak_stress * 1e-6, sps, format_eta(eta));
+        w.step, s.disp() * 1e3, s.stress() * 1e-6, s.ctl.peak_stress * 1e-6, sps, format_eta(eta));
     if (tty_) fmt::print(stderr, "\r{}", line);
     else fmt::print(stderr, "{}\n", line);
   }
@@ -167,8 +167,7 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   double step_seconds = 0;
   auto state = [&](bool completed) {
     RunState st;
-    st.solver = {s.rate, s.peak_stress, s.disp_at_peak, s.work_ext, s.prev_top_force, s.energy, s.energy_in0,
-                 s.last_ratio, s.ratio_avg, s.qs_peak_stress, s.qs_disp_at_peak};
+    st.solver = s.ctl;
     st.curve = rec.points();
     st.out = out.cursors();
     st.wall_seconds = prev.wall_seconds + seconds_since(t_wall);
@@ -581,35 +580,14 @@ int resume_case(const std::string& dir, const RunOptions& opt_in) {
   }
 
   set_threads(w.cs, opt);
-  // Solver::setup recomputes masses and wall inertias; the wall inertia depends on the
-  // current positions, so it would differ from the uninterrupted run's. Put the stored
-  // World back after construction: the resumed state is exactly the checkpointed one.
-  World stored = w;
-  Solver s(w);
-  // The Solver keeps pointers to the optional modules: those objects stay, with the stored
-  // content moved into them.
-  CopyablePtr<FrameModule> live_frame = std::move(w.frame);
-  CopyablePtr<NewContacts> live_newc = std::move(w.newc);
-  w = std::move(stored);
-  auto keep = [](auto& live, auto& in_world) {
-    if (!live) return;
-    *live = std::move(*in_world);
-    in_world = std::move(live);
-  };
-  keep(live_frame, w.frame);
-  keep(live_newc, w.newc);
-  s.rate = st.solver.rate;
-  s.peak_stress = st.solver.peak_stress;
-  s.disp_at_peak = st.solver.disp_at_peak;
-  const bool old_file = st.solver.qs_peak_stress < 0;  // written before the "stop" section
-  s.qs_peak_stress = old_file ? st.solver.peak_stress : st.solver.qs_peak_stress;
-  s.qs_disp_at_peak = old_file ? st.solver.disp_at_peak : st.solver.qs_disp_at_peak;
-  s.work_ext = st.solver.work_ext;
-  s.prev_top_force = st.solver.prev_top_force;
-  s.energy = st.solver.energy;
-  s.energy_in0 = st.solver.energy_in0;
-  s.last_ratio = st.solver.last_ratio;
-  s.ratio_avg = st.solver.ratio_avg;
+  // The resumed Solver takes the stored state as it is (masses, wall inertias, Δt): the
+  // resumed run is exactly the checkpointed one.
+  ControlState ctl = st.solver;
+  if (ctl.qs_peak_stress < 0) {  // written before the "stop" section: the peak counts as quasi-static
+    ctl.qs_peak_stress = ctl.peak_stress;
+    ctl.qs_disp_at_peak = ctl.disp_at_peak;
+  }
+  Solver s(w, ctl);
   RunOutputs out(dir, w);
   out.resume(st.out, st.curve);
   CurveRecorder rec(w);
@@ -663,7 +641,7 @@ std::string info_case(const Case& cs, bool force) {
   World w = assemble(cs);
   check_assembly(w);
   Solver s(w);
-  o += fmt::format("modules     {}\n", fmt::join(w.modules, ", "));
+  o += fmt::format("modules     {}\n", fmt::join(w.assembled, ", "));
   o += fmt::format("particles   {} (stone {}, mortar {})\n", w.P.size(), w.stats.stone_particles, w.stats.mortar_particles);
   o += fmt::format("contacts    {} pair + {} wall:", w.C.size(), w.WC.size());
   for (int k = 0; k < kContactTypes; ++k)

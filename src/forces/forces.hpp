@@ -32,7 +32,7 @@ void wall_reactions(World& w);
 
 /// The reference: one serial loop over all pair contacts then all wall contacts, in storage
 /// order, with a per-contact switch on the variant. Must give bitwise the same forces and
-/// history as the coloured loops (tests/system/test_reference_loop.cpp).
+/// history as the coloured loops (tests/system/test_determinism.cpp, ColouredLoopEqualsReferenceLoop).
 void reference_forces(World& w, const LawTable& lt, const std::vector<WallKin>& wk, bool energy);
 
 }  // namespace pm2d

@@ -67,11 +67,6 @@ Index frame_build_straight_bar(FrameStore& store, Real x0, Real x1, Real y, Inde
   return static_cast<Index>(store.bars.size() - 1);
 }
 
-void frame_clear_forces(FrameStore& store) {
-  auto& n = store.nodes;
-  for (Index k = 0; k < n.size(); ++k) n.fx[k] = n.fy[k] = n.mz[k] = 0;
-}
-
 void frame_element_accumulate(FrameStore& store, Index e) {
   auto& n = store.nodes;
   auto& el = store.elements;
@@ -85,14 +80,6 @@ void frame_element_accumulate(FrameStore& store, Index e) {
   n.fx[b] += f.f_j.x;
   n.fy[b] += f.f_j.y;
   n.mz[b] += f.m_j;
-}
-
-void frame_accumulate_element_forces(FrameStore& store) {
-  for (Index e = 0; e < store.elements.size(); ++e) frame_element_accumulate(store, e);
-}
-
-void frame_accumulate_element_forces(FrameStore& store, std::span<const Index> order) {
-  for (const Index e : order) frame_element_accumulate(store, e);
 }
 
 FrameBatches frame_element_batches(const FrameStore& store) {
@@ -113,25 +100,6 @@ void frame_compute_stiffness_bounds(FrameStore& store) {
       n.k_t[k] += b.k_t;
       n.k_r[k] += b.k_r;
     }
-  }
-}
-
-void frame_set_density_scaled_masses(FrameStore& store, Real dt, Real s) {
-  auto& n = store.nodes;
-  const Real c = (dt / (2 * s)) * (dt / (2 * s));
-  for (Index k = 0; k < n.size(); ++k) {
-    n.inv_m[k] = n.k_t[k] > 0 ? 1 / (n.k_t[k] * c) : 0;
-    n.inv_I[k] = n.k_r[k] > 0 ? 1 / (n.k_r[k] * c) : 0;
-  }
-}
-
-void frame_leapfrog_step(FrameStore& store, Real dt, Real alpha) {
-  auto& n = store.nodes;
-  for (Index k = 0; k < n.size(); ++k) {
-    const std::uint8_t f = n.fix[k];
-    leapfrog_dof(n.x[k], n.vx[k], n.fx[k], (f & kFixU) ? 0 : n.inv_m[k], alpha, dt);
-    leapfrog_dof(n.y[k], n.vy[k], n.fy[k], (f & kFixV) ? 0 : n.inv_m[k], alpha, dt);
-    leapfrog_dof(n.th[k], n.w[k], n.mz[k], (f & kFixTheta) ? 0 : n.inv_I[k], alpha, dt);
   }
 }
 

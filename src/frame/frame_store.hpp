@@ -1,7 +1,8 @@
-// Frame module (docs/model.md §4.1, §4.5, §1): SoA storage of the steel-connector nodes,
-// elements and sections; the straight-bar builder; the element force loop; stiffness
-// bounds and density-scaled nodal masses; a damped leap-frog step for the nodes (used by
-// tests and by stand-alone frame runs; the main solver integrates nodes with particles).
+// Frame store (docs/model.md §4.1, §4.5): SoA storage of the steel-connector nodes,
+// elements and sections; the straight-bar builder; one element's force update; the
+// elements' stiffness bounds. Masses and the damped integration of the nodes belong to the
+// bars module (src/modules/bars/), the one integrator of frame nodes, which the closed-form
+// frame tests step too (tests/unit/test_frame.cpp, FrameModule::standalone).
 //
 // Element ordering and conflicts: each bar is a chain of consecutive nodes and elements,
 // element k of a bar joins its nodes k and k+1, so elements k and k+1 share a node. The
@@ -101,26 +102,14 @@ struct FrameStore {
 };
 
 /// Build a straight bar from (x0, y) to (x1, y) with n_elements equal elements (20 by
-/// docs/model.md §4.1). Nodes start at rest with θ = 0 and no mass (call
-/// frame_compute_stiffness_bounds and frame_set_density_scaled_masses afterwards).
+/// docs/model.md §4.1). Nodes start at rest with θ = 0 and no mass (the bars module sets
+/// the bounds and masses).
 /// Returns the index of the bar in store.bars.
 Index frame_build_straight_bar(FrameStore& store, Real x0, Real x1, Real y, Index section,
                                Index n_elements = 20);
 
-/// Zero fx, fy, mz of every node.
-void frame_clear_forces(FrameStore& store);
-
 /// Internal forces of one element, added to its nodes' force sums (updates its history).
 void frame_element_accumulate(FrameStore& store, Index e);
-
-/// Add every element's internal forces to the node sums, in index order (serial
-/// reference loop).
-void frame_accumulate_element_forces(FrameStore& store);
-
-/// Same, visiting the elements in the given order (e.g. one batch of
-/// frame_element_batches). The result is bitwise independent of thread count only if the
-/// caller fixes the order per node.
-void frame_accumulate_element_forces(FrameStore& store, std::span<const Index> order);
 
 /// The two conflict-free batches: elements with even, then odd, index within their bar.
 struct FrameBatches {
@@ -131,14 +120,6 @@ FrameBatches frame_element_batches(const FrameStore& store);
 /// Reset k_t, k_r of every node to the sum of its element bounds (docs/model.md §4.5).
 /// Interfaces and end plates add their own contributions to k_t, k_r afterwards.
 void frame_compute_stiffness_bounds(FrameStore& store);
-
-/// Density scaling (docs/model.md §1): m = k_t (Δt/(2s))², I = k_r (Δt/(2s))², defaults
-/// Δt = 1, s = 0.5. A node with zero bound gets inv_m = 0 (it would be unconstrained).
-void frame_set_density_scaled_masses(FrameStore& store, Real dt = 1, Real s = 0.5);
-
-/// Damped leap-frog step of all nodes from their current force sums (docs/model.md §1, local
-/// non-viscous damping α). Fixed DOFs (FrameFix) keep their velocity.
-void frame_leapfrog_step(FrameStore& store, Real dt = 1, Real alpha = 0.7);
 
 /// Largest unbalanced force and moment over the free DOFs (for dynamic relaxation).
 struct FrameResidual {

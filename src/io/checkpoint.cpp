@@ -324,10 +324,7 @@ CheckpointInfo inspect_checkpoint(const std::string& path) {
                        "curve rows {}, VTK frames {}{}\n",
                        w.P.size(), w.C.size(), w.WC.size(), w.walls.size(), st.curve.size(), st.out.curve_rows,
                        st.out.vtk_frames, st.completed ? ", run completed" : "");
-      if (w.frame)
-        o += fmt::format("frame     {} bar levels, {} nodes, {} elements, {} links, {} plates\n",
-                         w.frame->frame.bars.size(), w.frame->frame.nodes.size(), w.frame->frame.elements.size(),
-                         w.frame->link.size(), w.frame->plates.size());
+      w.modules.each([&](const Module& m) { o += fmt::format("module    {}: {}\n", m.name(), fmt::join(m.parts(), ", ")); });
       o += fmt::format("case      {} ({})\n", w.cs.run.name, w.cs.source_file);
       info.valid = true;
     } catch (const CheckpointError& e) {

@@ -37,6 +37,7 @@
 #include "driver/measure.hpp"
 #include "driver/outputs.hpp"
 #include "scene/world.hpp"
+#include "solver/control_state.hpp"
 
 namespace pm2d {
 
@@ -47,20 +48,11 @@ struct CheckpointError : InputError {
   using InputError::InputError;
 };
 
-/// The loading-control state of the Solver (its public fields; see solver.hpp).
-struct SolverState {
-  double rate = 0, peak_stress = 0, disp_at_peak = 0, work_ext = 0;
-  V2 prev_top_force;
-  bool energy = true;
-  double energy_in0 = 0, last_ratio = 0, ratio_avg = 0;
-  /// The post-peak stop's quasi-static peak (section "stop"); < 0: the checkpoint predates
-  /// it, and the resumed run takes the peak as quasi-static (the rule of that pm2d).
-  double qs_peak_stress = -1, qs_disp_at_peak = -1;
-};
-
 /// Everything of a run besides the World.
 struct RunState {
-  SolverState solver;
+  /// The Solver's control state (src/solver/control_state.hpp). After reading a checkpoint
+  /// without the "stop" section, qs_peak_stress < 0: the resume takes the peak as quasi-static.
+  ControlState solver;
   std::vector<CurvePoint> curve;  ///< the CurveRecorder's points = the rows of curve.csv
   OutputCursors out;
   double wall_seconds = 0, step_seconds = 0;  ///< accumulated over all sessions

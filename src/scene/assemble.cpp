@@ -106,7 +106,8 @@ void add_platens(World& w, const LaguerreResult& lag) {
 
 World assemble(const Case& cs) {
   const auto t0 = std::chrono::steady_clock::now();
-  FrameModule::validate(cs);  // bad bar keys stop before the (slow) generation
+  for (const ModuleType& t : module_types())  // bad module keys stop before the (slow) generation
+    if (t.validate) t.validate(cs);
   World w;
   w.cs = cs;
   const SpecimenSection& s = cs.specimen;
@@ -149,13 +150,20 @@ World assemble(const Case& cs) {
   const LaguerreResult lag = laguerre_contacts(w.P.x, w.P.y, w.P.r, 0, 0, s.width, s.height);
   add_pair_contacts(w, lag);
   add_platens(w, lag);
-  w.frame = FrameModule::build(cs, w);  // bars, links, plates (+ plate contacts in w.WC)
-  colour_contacts(w);
-  w.newc = NewContacts::build(w);  // after every bonded and platen contact (its exclusions)
-  w.modules = {"particles", "pair-contacts", "platens"};
-  if (w.frame)
-    for (const std::string& m : w.frame->modules()) w.modules.push_back(m);
-  if (w.newc) w.modules.push_back("new-contacts");
+  // The modules the case asks for, in registry order: those that add contacts (the bars'
+  // plate contacts) before the colouring, those that refer to the final contact order after.
+  std::vector<std::unique_ptr<Module>> built(module_types().size());
+  for (bool after : {false, true}) {
+    if (after) colour_contacts(w);
+    for (std::size_t k = 0; k < module_types().size(); ++k)
+      if (module_types()[k].after_colouring == after) built[k] = module_types()[k].build(cs, w);
+  }
+  for (auto& m : built)
+    if (m) w.modules.add(std::move(m));
+  w.assembled = {"particles", "pair-contacts", "platens"};
+  w.modules.each([&](const Module& m) {
+    for (const std::string& p : m.parts()) w.assembled.push_back(p);
+  });
   w.stats.generation_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return w;
@@ -173,8 +181,7 @@ std::string state_hash(World& w) {
   for (const Wall& W : w.walls) {
     h.value(W.X); h.value(W.phi); h.value(W.v); h.value(W.w); h.value(W.F); h.value(W.M);
   }
-  if (w.frame) w.frame->hash(h);
-  if (w.newc) w.newc->hash(h);
+  w.modules.each([&](const Module& m) { m.hash(h); });
   return h.hex();
 }
 

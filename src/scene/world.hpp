@@ -1,6 +1,6 @@
 // The World owns every store of a scene. A scene holds only the modules its case needs
-// (docs/architecture.md lesson 6): without bars there is no frame store, no links, no plates; without
-// materials.new_contacts no new-contact lists.
+// (docs/architecture.md lesson 6; src/modules/module.hpp): without bars there is no frame
+// store, no links, no plates; without materials.new_contacts no new-contact lists.
 #pragma once
 #include <memory>
 #include <string>
@@ -8,11 +8,9 @@
 
 #include "boundary/walls.hpp"
 #include "contacts/contact_store.hpp"
-#include "contacts/new_contacts.hpp"
-#include "core/copyable_ptr.hpp"
-#include "frame/frame_module.hpp"
 #include "generate/laguerre.hpp"
 #include "generate/layout_stats.hpp"
+#include "modules/module.hpp"
 #include "particles/particle_store.hpp"
 #include "scene/case.hpp"
 
@@ -39,11 +37,10 @@ struct World {
   WallContactStore WC;      ///< platen (and plate) contacts
   std::vector<Wall> walls;  ///< [0] bottom platen, [1] top platen, then plates
   AssemblyStats stats;
-  CopyablePtr<FrameModule> frame;  ///< bars, links, plates; null without bars (docs/model.md §4)
-  CopyablePtr<NewContacts> newc;   ///< contacts formed during the run; null unless materials.new_contacts
+  ModuleList modules;  ///< optional physics the case asked for, in registry order (src/modules/)
   Real dt = 1.0;
   std::uint64_t step = 0;
-  std::vector<std::string> modules;  ///< modules assembled (for `pm2d info`)
+  std::vector<std::string> assembled;  ///< what was assembled, core parts and modules' (for `pm2d info`)
   /// Particles whose Laguerre cell touches the left / right face: their mean horizontal
   /// displacement gives the lateral strain (docs/cases.md §1, Poisson's ratio).
   std::vector<Index> face_left, face_right;

@@ -9,12 +9,17 @@
 
 namespace pm2d {
 
-Solver::Solver(World& w) : w_(w), frame_(w.frame.get()), newc_(w.newc.get()), lt_(make_law_table(w.cs)) {
-  rate = w.cs.loading.rate;
+Solver::Solver(World& w) : w_(w), lt_(make_law_table(w.cs)) {
+  ctl.rate = w.cs.loading.rate;
   parallel_ = w.C.size() >= 4096;
   setup();
   const Monitor m0 = measure();
-  energy_in0 = m0.kinetic + m0.strain;
+  ctl.energy_in0 = m0.kinetic + m0.strain;
+}
+
+Solver::Solver(World& w, const ControlState& restored) : ctl(restored), w_(w), lt_(make_law_table(w.cs)) {
+  parallel_ = w.C.size() >= 4096;
+  derive_critical_dt();
 }
 
 // Gerschgorin stiffness bounds (docs/model.md §2.6) → masses (§1).
@@ -25,21 +30,23 @@ void Solver::setup() {
   std::fill(P.k_th.begin(), P.k_th.end(), 0.0);
   const ContactStore& C = w_.C;
   for (std::size_t i = 0; i < C.size(); ++i) {
-    const law::Params& p = lt_.params[static_cast<int>(C.type[i])];
-    const Real kn = p.E_bar * C.A[i] / C.d0[i], ks = p.alpha * kn;
+    const law::Stiffness k = law::stiffness(lt_.params[static_cast<int>(C.type[i])], C.A[i], C.d0[i]);
     const Real dA = C.fa[i] * C.d0[i], dB = C.d0[i] - dA;
-    P.k_t[C.a[i]] += 2 * (kn + ks);
-    P.k_t[C.b[i]] += 2 * (kn + ks);
-    P.k_th[C.a[i]] += ks * dA * (dA + dB);
-    P.k_th[C.b[i]] += ks * dB * (dA + dB);
+    const law::StiffnessBounds b = law::contact_stiffness_bounds(k.kn, k.ks, dA, dB);
+    P.k_t[C.a[i]] += b.kt;
+    P.k_t[C.b[i]] += b.kt;
+    P.k_th[C.a[i]] += b.ktheta_A;
+    P.k_th[C.b[i]] += b.ktheta_B;
   }
   for (Wall& W : w_.walls) W.k_th = 0;
   const WallContactStore& WC = w_.WC;
   for (std::size_t i = 0; i < WC.size(); ++i) {
-    const law::Params& p = lt_.params[static_cast<int>(WC.type[i])];
-    const Real kn = p.E_bar * WC.A[i] / WC.h0[i], ks = p.alpha * kn;
-    P.k_t[WC.p[i]] += 2 * (kn + ks);
-    P.k_th[WC.p[i]] += ks * WC.h0[i] * WC.h0[i];
+    const law::Stiffness k = law::stiffness(lt_.params[static_cast<int>(WC.type[i])], WC.A[i], WC.h0[i]);
+    const Real kn = k.kn, ks = k.ks;
+    // A wall contact is a contact whose other body is the wall: d_A = h, d_B = 0.
+    const law::StiffnessBounds b = law::contact_stiffness_bounds(kn, ks, WC.h0[i], 0.0);
+    P.k_t[WC.p[i]] += b.kt;
+    P.k_th[WC.p[i]] += b.ktheta_A;
     // Wall rotation about X [choice, docs/model.md is silent]: Σ 2 (k_n r_t² + k_s r_n²) with r
     // the lever of the contact point in the wall frame.
     Wall& W = w_.walls[WC.wall[i]];
@@ -48,8 +55,9 @@ void Solver::setup() {
     const Real rt = dot(r, perp(nn)), rn = dot(r, nn);
     W.k_th += 2 * (kn * rt * rt + ks * rn * rn);
   }
-  // Links add to the particles' bounds; nodes get element, link and plate bounds (§4.5).
-  if (frame_) frame_->add_stiffness_bounds(w_);
+  // Modules add to the particles' bounds and bound their own bodies (bars: links, element,
+  // link and plate bounds of the nodes, §4.5).
+  w_.modules.each([&](Module& m) { m.add_stiffness_bounds(w_); });
   const SolverSection& S = w_.cs.solver;
   if (S.mass == MassMode::DensityScaling) {
     w_.dt = 1.0;
@@ -57,36 +65,24 @@ void Solver::setup() {
       P.m[i] = integ::scaled_mass(P.k_t[i], w_.dt, S.safety);
       P.I[i] = integ::scaled_mass(P.k_th[i], w_.dt, S.safety);
     }
-    if (frame_) frame_->set_masses(w_, w_.dt, S.safety, S.mass);
-    dt_crit_ = w_.dt / S.safety;  // by construction: 2√(m/k) = Δt / s
+    w_.modules.each([&](Module& m) { m.set_masses(w_, w_.dt, S.safety, S.mass); });
+    derive_critical_dt();
   } else {
     const Real t = w_.cs.specimen.thickness;
-    dt_crit_ = INFINITY;
-    Index worst = kNone;
     for (std::size_t i = 0; i < n; ++i) {
       const Real rho = P.material[i] == Material::Stone ? w_.cs.materials.density_stone
                                                         : w_.cs.materials.density_mortar;
       P.m[i] = rho * M_PI * P.r[i] * P.r[i] * t;
       P.I[i] = 0.5 * P.m[i] * P.r[i] * P.r[i];
-      const Real dc = std::min(integ::critical_dt(P.m[i], P.k_t[i]), integ::critical_dt(P.I[i], P.k_th[i]));
-      if (dc < dt_crit_) { dt_crit_ = dc; worst = static_cast<Index>(i); }
     }
-    std::string who = worst >= 0 ? fmt::format("particle {}, radius {:g} m, stiffness bound {:g} N/m", worst,
-                                               P.r[worst], P.k_t[worst])
-                                 : std::string("no particle");
-    if (frame_) {
-      frame_->set_masses(w_, 0.0, S.safety, S.mass);
-      std::string fwho;
-      const double dn = frame_->critical_dt(&fwho);
-      if (dn < dt_crit_) { dt_crit_ = dn; who = fwho; }
-    }
-    dt_who_ = who;
+    w_.modules.each([&](Module& m) { m.set_masses(w_, 0.0, S.safety, S.mass); });
+    derive_critical_dt();
     if (S.dt > 0) {
       if (S.dt > dt_crit_)
         throw InputError(fmt::format(
             "{}: solver.dt = {:g} s is above the critical timestep {:g} s ({}); use "
             "solver.dt <= {:g} or 0 for automatic",
-            w_.cs.source_file, S.dt, dt_crit_, who, dt_crit_));
+            w_.cs.source_file, S.dt, dt_crit_, dt_who_, dt_crit_));
       w_.dt = S.dt;
     } else {
       w_.dt = S.safety * dt_crit_;
@@ -100,7 +96,33 @@ void Solver::setup() {
     W.I = integ::scaled_mass(W.k_th, w_.dt, S.safety);
     W.inv_I = (W.rot_free && W.I > 0) ? 1.0 / W.I : 0.0;
   }
-  if (newc_) newc_->set_limits(w_);  // their stiffness caps come from the masses and Δt
+  w_.modules.each([&](Module& m) { m.after_masses(w_); });  // e.g. new contacts' stiffness caps
+}
+
+// The critical timestep from the masses and bounds in the World (both modes), and with real
+// masses the entity that sets it. Reads only: a resumed Solver calls it on the stored state.
+void Solver::derive_critical_dt() {
+  const SolverSection& S = w_.cs.solver;
+  if (S.mass == MassMode::DensityScaling) {
+    dt_crit_ = w_.dt / S.safety;  // by construction: 2√(m/k) = Δt / s
+    dt_who_.clear();
+    return;
+  }
+  const ParticleStore& P = w_.P;
+  dt_crit_ = INFINITY;
+  Index worst = kNone;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const Real dc = std::min(integ::critical_dt(P.m[i], P.k_t[i]), integ::critical_dt(P.I[i], P.k_th[i]));
+    if (dc < dt_crit_) { dt_crit_ = dc; worst = static_cast<Index>(i); }
+  }
+  dt_who_ = worst >= 0 ? fmt::format("particle {}, radius {:g} m, stiffness bound {:g} N/m", worst, P.r[worst],
+                                     P.k_t[worst])
+                       : std::string("no particle");
+  w_.modules.each([&](const Module& m) {
+    std::string who;
+    const double dm = m.critical_dt(&who);
+    if (dm < dt_crit_) { dt_crit_ = dm; dt_who_ = who; }
+  });
 }
 
 double Solver::stress() const {
@@ -113,62 +135,10 @@ double Solver::disp() const {
   return w_.walls[kTopPlaten].X0.y - w_.walls[kTopPlaten].X.y;
 }
 
-void Solver::integrate_omp() {
-  ParticleStore& P = w_.P;
-  const Index n = static_cast<Index>(P.size());
-  const Real a = w_.cs.solver.damping, dt = w_.dt;
-  const bool grav = w_.cs.solver.gravity;
-#pragma omp for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    const Real fy = grav ? P.fy[i] - 9.81 * P.m[i] : P.fy[i];
-    Real pw = integ::damped_dof(P.x[i], P.vx[i], P.fx[i], P.inv_m[i], a, dt);
-    pw += integ::damped_dof(P.y[i], P.vy[i], fy, P.inv_m[i], a, dt);
-    pw += integ::damped_dof(P.th[i], P.w[i], P.mz[i], P.inv_I[i], a, dt);
-    P.e_damp[i] -= pw * dt;
-  }
-}
-
-// Walls: reaction, external work (trapezoid over the step's displacement, consistent with
-// the incremental contact law), loading, integration. Serial and tiny.
-void Solver::walls_single() {
-  wall_reactions(w_);
-  if (newc_) newc_->wall_reactions(w_);
-  if (w_.walls.size() <= kTopPlaten) return;
-  Wall& top = w_.walls[kTopPlaten];
-  const V2 F = top.F;
-  // Work of the imposed translation on the assembly: the force on the assembly is −F.
-  work_ext += -0.5 * dot(prev_top_force + F, top.v) * w_.dt;
-  prev_top_force = F;
-  const double s = stress();
-  if (s > peak_stress) { peak_stress = s; disp_at_peak = disp(); }
-  for (Wall& W : w_.walls) {
-    if (W.rot_free && W.inv_I > 0) {
-      Real pw = integ::damped_dof(W.phi, W.w, W.M, W.inv_I, w_.cs.solver.damping, w_.dt);
-      W.work -= pw * w_.dt;  // damping dissipation of the wall's rotation
-    }
-    if (W.moves) W.X = W.X + w_.dt * W.v;
-  }
-  if (top.moves) top.v = {0.0, -rate};  // imposed for the next step (compression); a held platen stays put
-}
-
-// Adaptive platen control (docs/model.md §3.3). Every kAdaptEvery steps the unbalanced-force
-// ratio r is smoothed (exponential average over ≈ 4 updates, so one noisy reading does not
-// steer) and the rate is scaled by (target / r̄)^½, limited to −10 % … +2 % per update:
-// quick to slow down when the assembly falls out of equilibrium, slow to speed up, so the
-// rate never bursts while damage is developing (a burst followed by a hold damages more than
-// a steady path and lowers the peak). The first kAdaptStart steps are the platen's start-up
-// transient and are not used. The ratio comes from thread-count-independent sums, so
-// adaptive runs stay bitwise deterministic.
-constexpr std::uint64_t kAdaptEvery = 25, kAdaptStart = 500;
-
-void Solver::adapt_rate_single(double ratio) {
-  const LoadingSection& L = w_.cs.loading;
-  ratio_avg = ratio_avg > 0 ? 0.75 * ratio_avg + 0.25 * ratio : ratio;
-  last_ratio = ratio;
-  if (w_.step < kAdaptStart || ratio_avg <= 0) return;
-  const double f = std::clamp(std::sqrt(L.adaptive_target / ratio_avg), 0.90, 1.02);
-  rate = std::clamp(rate * f, L.rate_min, L.rate_max);
-  if (w_.walls.size() > kTopPlaten && w_.walls[kTopPlaten].moves) w_.walls[kTopPlaten].v = {0.0, -rate};
+double Solver::modules_external_work() const {
+  double e = 0.0;
+  w_.modules.each([&](const Module& m) { e += m.external_work(); });
+  return e;
 }
 
 double Solver::unbalanced_ratio_omp() {
@@ -184,51 +154,6 @@ double Solver::unbalanced_ratio_omp() {
   return (fres / static_cast<double>(P.size())) / (fcon / static_cast<double>(C.size()));
 }
 
-void Solver::step() {
-  if (frame_) frame_->sync_plates(w_);  // plates follow their end nodes
-  wall_kinematics(w_, wk_);
-  const bool adapt = w_.cs.loading.mode == LoadingMode::Adaptive && (w_.step + 1) % kAdaptEvery == 0;
-#pragma omp parallel if (parallel_)
-  {
-    if (newc_) newc_->update_omp(w_);  // rebuild the new-contact list when the skin is used up
-    zero_forces_omp(w_);
-    pair_forces_omp(w_, lt_, energy);
-    wall_forces_omp(w_, lt_, wk_, energy);
-    if (frame_) frame_->forces_omp(w_);  // elements, links, node gather
-    if (newc_) newc_->forces_omp(w_, energy);
-    if (adapt) {
-      const double r = unbalanced_ratio_omp();
-#pragma omp single
-      adapt_rate_single(r);
-    }
-#pragma omp single
-    {
-      walls_single();
-      if (frame_) frame_->plate_reactions(w_);
-    }
-    integrate_omp();
-    if (frame_) frame_->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
-  }
-  ++w_.step;
-  sample_quasi_static_peak();
-}
-
-void Solver::step_reference() {
-  if (frame_) frame_->sync_plates(w_);
-  wall_kinematics(w_, wk_);
-  if (newc_) newc_->update_omp(w_);
-  reference_forces(w_, lt_, wk_, energy);
-  if (frame_) frame_->forces_omp(w_);
-  if (newc_) newc_->forces_omp(w_, energy);
-  // reference_forces already summed the reactions; walls_single sums them again (same order).
-  walls_single();
-  if (frame_) frame_->plate_reactions(w_);
-  integrate_omp();
-  if (frame_) frame_->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
-  ++w_.step;
-  sample_quasi_static_peak();
-}
-
 // Every guard interval, and only while σ_v exceeds the reference (the rising branch): one
 // energy tally (measure()) per interval. Only runs with a post-peak stop pay it.
 void Solver::sample_quasi_static_peak() {
@@ -236,9 +161,9 @@ void Solver::sample_quasi_static_peak() {
   if (L.stop_fraction <= 0 || L.stop_kinetic_ratio <= 0) return;
   if (w_.step % std::max<std::uint64_t>(1, w_.cs.solver.guard_every_steps) != 0) return;
   const double s = stress();
-  if (s > qs_peak_stress && measure().kinetic_strain_ratio <= L.stop_kinetic_ratio) {
-    qs_peak_stress = s;
-    qs_disp_at_peak = disp();
+  if (s > ctl.qs_peak_stress && measure().kinetic_strain_ratio <= L.stop_kinetic_ratio) {
+    ctl.qs_peak_stress = s;
+    ctl.qs_disp_at_peak = disp();
   }
 }
 
@@ -253,7 +178,7 @@ Monitor Solver::measure() const {
     m.bottom_stress_MPa = -w_.walls[kBottomPlaten].F.y / (sp.width * sp.thickness) * 1e-6;
     m.platen_rot = w_.walls[kTopPlaten].phi;
   }
-  m.rate = rate;
+  m.rate = ctl.rate;
   double fres = 0, fcon = 0;
   for (std::size_t i = 0; i < P.size(); ++i) {
     m.kinetic += 0.5 * (P.m[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]) + P.I[i] * P.w[i] * P.w[i]);
@@ -265,23 +190,11 @@ Monitor Solver::measure() const {
     m.kinetic += 0.5 * W.I * W.w * W.w;
     m.damping += W.work;
   }
-  if (frame_) {
-    m.kinetic += frame_->kinetic_energy();
-    m.strain += frame_->strain_energy();
-    m.damping += frame_->damping_work();
-    m.dissipated += frame_->dissipated();
-  }
-  if (newc_) {
-    m.strain += newc_->strain_energy();
-    m.dissipated += newc_->dissipated();
-  }
+  w_.modules.each([&](const Module& mod) { mod.add_energy(m); });
   auto tally = [&](const auto& C, auto dist, auto type, bool pair) {
     for (std::size_t i = 0; i < C.size(); ++i) {
-      const law::Params& p = lt_.params[static_cast<int>(type(i))];
-      const Real kn = p.E_bar * C.A[i] / dist(i), ks = p.alpha * kn;
-      // α = 0 (no shear stiffness, allowed) carries no shear force and stores no shear
-      // energy: ½F_s²/k_s would be 0/0.
-      m.strain += 0.5 * C.Fn[i] * C.Fn[i] / kn + (ks > 0 ? 0.5 * C.Fs[i] * C.Fs[i] / ks : 0.0);
+      const law::State st{C.Fn[i], C.Fs[i]};
+      m.strain += law::elastic_energy(lt_.params[static_cast<int>(type(i))], C.A[i], dist(i), st);
       m.dissipated += C.dissipated[i];
       if (pair) fcon += std::sqrt(C.Fn[i] * C.Fn[i] + C.Fs[i] * C.Fs[i]);
       if (C.crack[i] == 1) ++m.cracks_tensile;
@@ -294,7 +207,7 @@ Monitor Solver::measure() const {
   m.unbalanced_ratio = (fcon > 0 && P.size() > 0 && w_.C.size() > 0)
                            ? (fres / static_cast<double>(P.size())) / (fcon / static_cast<double>(w_.C.size()))
                            : 0.0;
-  m.work_ext = work_ext + (frame_ ? frame_->external_work() : 0.0);
+  m.work_ext = ctl.work_ext + modules_external_work();
   m.kinetic_strain_ratio = m.strain > 0 ? m.kinetic / m.strain : 0.0;
   const double balance = m.kinetic + m.strain + m.damping + m.dissipated;
   m.energy_error = m.work_ext > 0 ? std::fabs(m.work_ext - balance) / m.work_ext : 0.0;
@@ -317,7 +230,7 @@ StopReason Solver::check_stop() const {
   // the state must be quasi-static when the stop is taken (one energy tally, only on steps
   // where the stress criterion holds).
   const bool qs = cs.loading.stop_kinetic_ratio > 0;
-  const double pk = qs ? qs_peak_stress : peak_stress, dpk = qs ? qs_disp_at_peak : disp_at_peak;
+  const double pk = qs ? ctl.qs_peak_stress : ctl.peak_stress, dpk = qs ? ctl.qs_disp_at_peak : ctl.disp_at_peak;
   if (cs.loading.stop_fraction > 0 && pk > 0 && dpk >= 0.02 * maxd && disp() > dpk &&
       stress() < cs.loading.stop_fraction * pk &&
       (!qs || measure().kinetic_strain_ratio <= cs.loading.stop_kinetic_ratio))
@@ -356,22 +269,17 @@ void Solver::guard(bool full) const {
       throw InstabilityError(fmt::format("non-finite {} at step {} in contact {} (particles {}–{})",
                                          std::isfinite(w_.C.dissipated[i]) ? "force" : "dissipated energy", w_.step, i,
                                          w_.C.a[i], w_.C.b[i]));
-  if (!std::isfinite(work_ext))
+  if (!std::isfinite(ctl.work_ext))
     throw InstabilityError(fmt::format("non-finite platen work at step {} (Δt = {:g}, critical {:g})", w_.step, w_.dt,
                                        dt_crit_));
-  if (newc_) {
-    const std::string bad = newc_->non_finite();
-    if (!bad.empty())
-      throw InstabilityError(fmt::format("non-finite force at step {} in {}", w_.step, bad));
-  }
-  if (frame_) {
-    const std::string bad = frame_->non_finite();
+  w_.modules.each([&](const Module& m) {
+    const std::string bad = m.non_finite();
     if (!bad.empty())
       throw InstabilityError(fmt::format(
-          "non-finite state at step {} in {}: the timestep is probably above the critical value "
-          "(Δt = {:g}, critical {:g}) or the bond stiffness contrast is too high",
-          w_.step, bad, w_.dt, dt_crit_));
-  }
+          "non-finite state at step {} in {} ({} module): the timestep is probably above the critical value "
+          "(Δt = {:g}, critical {:g}) or the stiffness contrast of its springs is too high",
+          w_.step, bad, m.name(), w_.dt, dt_crit_));
+  });
   // Energy: kinetic energy can never exceed all the energy put in (strain energy, damping
   // and dissipation are ≥ 0). A 10 % margin and a floor cover the leap-frog's half-step
   // kinetic energy; an unstable step grows exponentially and crosses it within a few steps.
@@ -382,16 +290,15 @@ void Solver::guard(bool full) const {
     ek += e;
     if (e > ek_max) { ek_max = e; worst = static_cast<Index>(i); }
   }
-  if (frame_) ek += frame_->kinetic_energy();
-  const double input = work_ext + energy_in0 + (frame_ ? frame_->external_work() : 0.0);
+  w_.modules.each([&](const Module& m) { ek += m.kinetic_energy(); });
+  const double input = ctl.work_ext + ctl.energy_in0 + modules_external_work();
   if (ek > 1.1 * input + 1e-30 && worst != kNone) {
     // The likely cause: the timestep against this particle's stiffness, or a stiffness
     // contrast among its contacts.
     double kmin = INFINITY, kmax = 0;
     for (std::size_t c = 0; c < w_.C.size(); ++c) {
       if (w_.C.a[c] != worst && w_.C.b[c] != worst) continue;
-      const law::Params& p = lt_.params[static_cast<int>(w_.C.type[c])];
-      const double kn = p.E_bar * w_.C.A[c] / w_.C.d0[c];
+      const double kn = law::stiffness(lt_.params[static_cast<int>(w_.C.type[c])], w_.C.A[c], w_.C.d0[c]).kn;
       kmin = std::min(kmin, kn);
       kmax = std::max(kmax, kn);
     }

@@ -1,41 +1,27 @@
-// The step. Start reading here.
-//
-//   one step (t → t+Δt), inside one OpenMP parallel region:
-//   ┌ zero particle forces                                   omp for
-//   ├ pair-contact batches  F(x(t), v(t−½))                  omp for per batch (coloured)
-//   ├ wall-contact batches (platens, plates)                 omp for per batch
-//   ├ wall reactions, loading control, wall integration      omp single (small, fixed order)
-//   └ particle integration: damping, v(t+½), x(t+Δt)          omp for
-//
-// Masses come from density scaling (default, Δt = 1) or are real with the critical Δt
-// (docs/model.md §1). All accumulation orders are fixed, so the state after N steps is bitwise
-// identical at any thread count (tests/system/test_determinism.cpp).
+// The solver: set-up (bounds, masses, Δt), the step (src/solver/step.cpp: start reading
+// there), the loading control, the monitors and the stability guard.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "forces/forces.hpp"
+#include "solver/control_state.hpp"
+#include "solver/monitor.hpp"
 #include "scene/world.hpp"
 
 namespace pm2d {
-
-/// One row of curve.csv plus the energy tally (docs/cases.md §4, docs/model.md §3.3).
-struct Monitor {
-  std::uint64_t step = 0;
-  double disp_mm = 0, stress_MPa = 0, platen_rot = 0;
-  std::uint64_t cracks_tensile = 0, cracks_shear = 0, cracked_in_compression = 0;
-  double kinetic = 0, unbalanced_ratio = 0, strain = 0, kinetic_strain_ratio = 0;
-  double work_ext = 0, damping = 0, dissipated = 0, energy_error = 0;
-  double bottom_stress_MPa = 0;  ///< reaction of the bottom platen (equilibrium check)
-  double rate = 0;               ///< current platen rate, m/step
-};
 
 enum class StopReason { None, MaxSteps, MaxDisp, PostPeak };
 
 class Solver {
  public:
+  /// A new run: computes the stiffness bounds, masses and Δt into W (setup()) and takes the
+  /// energy at set-up.
   explicit Solver(World& w);
+  /// A resumed run: W and CTL are a checkpoint's, complete; nothing of W is recomputed (the
+  /// masses and wall inertias are the stored ones), only what is derived for messages.
+  Solver(World& w, const ControlState& ctl);
 
   /// Masses (density scaling or real), wall inertia, Δt. Throws InputError for a user Δt
   /// above the critical value. Call again whenever contacts are added.
@@ -71,21 +57,8 @@ class Solver {
   World& world() { return w_; }
   const World& world() const { return w_; }
 
-  // Loading-control state (checkpointed).
-  double rate = 0;          ///< current platen speed, m/step
-  double peak_stress = 0;   ///< Pa
-  double disp_at_peak = 0;  ///< m
-  double work_ext = 0;      ///< J, work of the imposed platen motion
-  V2 prev_top_force;        ///< for the trapezoidal work increment
-  bool energy = true;       ///< tally dissipation per contact (template flag of the kernels)
-  double energy_in0 = 0;    ///< kinetic + strain energy at set-up (for the guard)
-  double last_ratio = 0;    ///< unbalanced ratio at the last adaptive update
-  double ratio_avg = 0;     ///< its exponential average (adaptive control state)
-  /// The post-peak stop's reference (loading.stop_kinetic_ratio > 0): the largest σ_v seen
-  /// in a quasi-static state, sampled every solver.guard_every_steps. A peak reached in a
-  /// dynamic state (kinetic/strain above the limit) does not count.
-  double qs_peak_stress = 0;   ///< Pa
-  double qs_disp_at_peak = 0;  ///< m
+  /// Loading-control and monitor state (checkpointed from its field table).
+  ControlState ctl;
 
   /// Run the step's parallel region even for a small scene (tests of the parallel path).
   void set_parallel(bool on) { parallel_ = on; }
@@ -96,12 +69,13 @@ class Solver {
  private:
   void integrate_omp();
   void walls_single();
+  void control_single();
+  void derive_critical_dt();
+  double modules_external_work() const;
   void adapt_rate_single(double ratio);
   void sample_quasi_static_peak();
   std::vector<double> sum_scratch_;
   World& w_;
-  FrameModule* frame_ = nullptr;  ///< w_.frame, or null: the step's only branch on it
-  NewContacts* newc_ = nullptr;   ///< w_.newc, or null (materials.new_contacts off)
   LawTable lt_;
   /// Small scenes run on one thread: a barrier per batch costs more than the work. The
   /// result is the same bitwise either way (fixed accumulation order).

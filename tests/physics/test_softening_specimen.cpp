@@ -32,7 +32,7 @@ Result run(double rate) {
   }
   const CurvePoint& last = rec.record(s);
   const Elastic el = fit_elastic(rec.points(), cs.specimen.height);
-  return {s.peak_stress, s.disp_at_peak, el.E, last.m.stress_MPa * 1e6,
+  return {s.ctl.peak_stress, s.ctl.disp_at_peak, el.E, last.m.stress_MPa * 1e6,
           last.m.cracks_tensile + last.m.cracks_shear};
 }
 }  // namespace
@@ -73,7 +73,7 @@ TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
   const Monitor m0 = s.measure();
   EXPECT_LE(m0.kinetic_strain_ratio, cs.loading.stop_kinetic_ratio) << "the real post-peak stop is quasi-static";
   // This specimen's peak is quasi-static: the sampled reference (every 100 steps) is the peak.
-  EXPECT_NEAR(s.qs_peak_stress / s.peak_stress, 1.0, 2e-3);
+  EXPECT_NEAR(s.ctl.qs_peak_stress / s.ctl.peak_stress, 1.0, 2e-3);
 
   // Drift every particle sideways so that kinetic energy = 0.2 × strain energy.
   double mass = 0;
@@ -93,9 +93,9 @@ TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
 
   // A higher peak reached in a dynamic state (here: the overall peak raised, the quasi-static
   // reference put where the present stress is 80 % of it) is not the reference of the stop.
-  const double qs0 = s.qs_peak_stress;
-  s.peak_stress = 3 * qs0;
-  s.qs_peak_stress = s.stress() / 0.8;
+  const double qs0 = s.ctl.qs_peak_stress;
+  s.ctl.peak_stress = 3 * qs0;
+  s.ctl.qs_peak_stress = s.stress() / 0.8;
   EXPECT_EQ(s.check_stop(), StopReason::None) << "σ_v is above 70 % of the quasi-static peak";
   w.cs.loading.stop_kinetic_ratio = 0;  // the condition off: the overall peak is the reference
   EXPECT_EQ(s.check_stop(), StopReason::PostPeak);

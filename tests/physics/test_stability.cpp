@@ -165,8 +165,8 @@ TEST(Stability, SingleParticleLinkedToABar) {
       cs.solver.mass = mode;
       cs.loading.rate = mode == MassMode::Real ? 1.0 : 1e-8;  // m/s real, m/step scaled
       World w = assemble(cs);
-      ASSERT_TRUE(w.frame);
-      LinkStore& L = w.frame->link;
+      ASSERT_TRUE(bars_of(w));
+      LinkStore& L = bars_of(w)->link;
       ASSERT_GT(L.size(), 2);
       // Keep only the link nearest the bar's mid-length.
       const Index keep = L.size() / 2;
@@ -174,11 +174,11 @@ TEST(Stability, SingleParticleLinkedToABar) {
         auto v = col[keep];
         col.assign(1, v);
       });
-      L.build_node_index(w.frame->frame);
-      ASSERT_EQ(w.frame->links(), 1u);
+      L.build_node_index(bars_of(w)->frame);
+      ASSERT_EQ(bars_of(w)->links(), 1u);
       // Pull the bar's right end axially (the single link carries it into the block) while
       // the platen compresses: both do work.
-      FrameStore& F = w.frame->frame;
+      FrameStore& F = bars_of(w)->frame;
       const Index end = F.bars[0].first_node + F.bars[0].n_nodes - 1;
       // Prescribed before the set-up, so the node's own kinetic energy counts as put in.
       F.nodes.fix[end] = kFixAll;
@@ -189,7 +189,7 @@ TEST(Stability, SingleParticleLinkedToABar) {
       const int steps = mode == MassMode::Real ? 3000 : 4000;
       // The pulled node's kinetic energy is constant (prescribed) and was there at set-up
       // (energy_in0): it is taken off the kinetic energy before the balance.
-      const double e0 = s.energy_in0;
+      const double e0 = s.ctl.energy_in0;
       double max_ke = 0;
       Monitor m;
       try {
@@ -208,7 +208,7 @@ TEST(Stability, SingleParticleLinkedToABar) {
       std::printf("single link, K = %g, %s: dt %.3g, %d steps, work %.3g J, max (KE - KE0)/work %.3g, energy error %.2e\n",
                   K, mode == MassMode::Real ? "real masses" : "density scaling", w.dt, steps, m.work_ext, max_ke, err);
       EXPECT_GT(m.work_ext, 0.0) << "the platen and the pulled bar did work";
-      EXPECT_EQ(w.frame->non_finite(), "") << "K = " << K;
+      EXPECT_EQ(bars_of(w)->non_finite(), "") << "K = " << K;
       EXPECT_TRUE(std::isfinite(m.kinetic) && std::isfinite(m.strain));
       EXPECT_LT(max_ke, 1.0) << "K = " << K << ", mode " << static_cast<int>(mode);
       EXPECT_LT(err, 1e-2) << "K = " << K << ", mode " << static_cast<int>(mode);

@@ -16,7 +16,7 @@ struct Reinforced {
   std::string dt_who;
 
   explicit Reinforced(const Case& cs) : w(assemble(cs)) {
-    fm = w.frame.get();
+    fm = bars_of(w);
     solver = std::make_unique<Solver>(w);
     dt_who = solver->critical_entity();
   }

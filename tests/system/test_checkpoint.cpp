@@ -28,7 +28,7 @@
 #include <fmt/format.h>
 
 #include "driver/measure.hpp"
-#include "frame/frame_module.hpp"
+#include "modules/bars/bars_module.hpp"
 #include "io/checkpoint.hpp"
 #include "support.hpp"
 
@@ -210,16 +210,17 @@ TEST(CheckpointLayout, Guards) {
   // Not field-table stores, so their members are listed by hand in checkpoint_sections.cpp
   // and run.cpp: a changed size means a member to add there (then update the number here).
   EXPECT_EQ(sizeof(Wall), 176u) << "Wall changed: add the new member to write_walls/read_walls";
-  EXPECT_EQ(sizeof(World) - sizeof(Case), 1704u)  // AssemblyStats::layout is derived: assemble() redoes it on resume
+  EXPECT_EQ(sizeof(World) - sizeof(Case), 1712u)  // AssemblyStats::layout is derived: assemble() redoes it on resume
       << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
-  EXPECT_EQ(sizeof(Solver), 680u)
-      << "Solver changed: if the new member is run state, add it to SolverState (io/checkpoint.hpp)";
+  EXPECT_EQ(sizeof(Solver), 664u)
+      << "Solver changed: if the new member is run state, add it to ControlState's field table (solver/control_state.hpp)";
+  EXPECT_EQ(sizeof(ControlState), 96u) << "ControlState changed: list the new member in its for_each_field";
   // Its stores have field tables; level_heights, the bars and sections and the derived
   // members (restore_derived) are handled by hand in write_frame/read_frame.
-  EXPECT_EQ(sizeof(FrameModule), 1280u)
+  EXPECT_EQ(sizeof(FrameModule), 1288u)
       << "FrameModule changed: store the new member in write_frame/read_frame or rebuild it in restore_derived";
   // Its stores have field tables; the references, skin and tallies are listed in write_newc.
-  EXPECT_EQ(sizeof(NewContacts), 864u)
+  EXPECT_EQ(sizeof(NewContacts), 872u)
       << "NewContacts changed: store the new member in write_newc/read_newc or derive it in restore_derived";
 }
 
@@ -228,21 +229,21 @@ TEST(CheckpointFormat, ReinforcedRoundTripRestoresTheExactState) {
   World w = assemble(bar_case());
   Solver s(w);
   for (int i = 0; i < 300; ++i) s.step();
-  ASSERT_TRUE(w.frame);
-  ASSERT_GT(w.frame->link.size(), 0);
-  ASSERT_EQ(w.frame->plates.size(), 2);
+  ASSERT_TRUE(bars_of(w));
+  ASSERT_GT(bars_of(w)->link.size(), 0);
+  ASSERT_EQ(bars_of(w)->plates.size(), 2);
   const std::string bytes = encode_checkpoint(w, RunState{});
   World r;
   RunState rs;
   decode_checkpoint(bytes, "memory", r, rs);
-  ASSERT_TRUE(r.frame);
+  ASSERT_TRUE(bars_of(r));
   EXPECT_EQ(state_hash(r), state_hash(w));
-  EXPECT_EQ(r.frame->link.size(), w.frame->link.size());
+  EXPECT_EQ(bars_of(r)->link.size(), bars_of(w)->link.size());
   EXPECT_EQ(r.walls.size(), w.walls.size());
   // Derived, not stored: rebuilt by the reader.
-  EXPECT_EQ(r.frame->link.node_begin, w.frame->link.node_begin);
-  EXPECT_EQ(r.frame->link.node_item, w.frame->link.node_item);
-  EXPECT_EQ(r.frame->bar_rows(r)[0].axial_stress_MPa, w.frame->bar_rows(w)[0].axial_stress_MPa);
+  EXPECT_EQ(bars_of(r)->link.node_begin, bars_of(w)->link.node_begin);
+  EXPECT_EQ(bars_of(r)->link.node_item, bars_of(w)->link.node_item);
+  EXPECT_EQ(bars_of(r)->bar_rows(r)[0].axial_stress_MPa, bars_of(w)->bar_rows(w)[0].axial_stress_MPa);
   EXPECT_EQ(encode_checkpoint(r, rs), bytes) << "encoding is a function of the state";
 }
 
@@ -251,7 +252,7 @@ TEST(CheckpointFormat, FrameThatDoesNotMatchTheCaseIsRejected) {
   World w = assemble(bar_case());
   Solver s(w);
   for (int i = 0; i < 50; ++i) s.step();
-  const std::size_t links = static_cast<std::size_t>(w.frame->link.size());
+  const std::size_t links = static_cast<std::size_t>(bars_of(w)->link.size());
   World target = assemble(tiny_case());
   RunState tst;
   tst.solver.rate = 42;
@@ -267,23 +268,23 @@ TEST(CheckpointFormat, FrameThatDoesNotMatchTheCaseIsRejected) {
   v.push_back({"no links section", drop_sections(encode_checkpoint(w, {}), {"links"}), "section 'links' is missing"});
   {
     World x = assemble(tiny_case());
-    x.frame = w.frame;
+    x.modules.add(bars_of(w)->clone());
     v.push_back({"a frame in the file, no bars in the case", encode_checkpoint(x, {}), "its case has no bars"});
   }
   {
     World x = w;
-    pop_row(x.frame->frame.nodes);
+    pop_row(bars_of(x)->frame.nodes);
     v.push_back({"a node less", encode_checkpoint(x, {}), "20 frame nodes, the case's bars have 21"});
   }
   {
     World x = w;
-    pop_row(x.frame->link);
+    pop_row(bars_of(x)->link);
     v.push_back({"a link less", encode_checkpoint(x, {}),
                  fmt::format("{} bar–particle links, the case links {} particles", links - 1, links)});
   }
   {
     World x = w;
-    std::swap(x.frame->link.e.front(), x.frame->link.e.back());
+    std::swap(bars_of(x)->link.e.front(), bars_of(x)->link.e.back());
     v.push_back({"a link on another element", encode_checkpoint(x, {}), "link 0 ties particle"});
   }
   {
@@ -314,7 +315,7 @@ TEST(CheckpointFormat, FrameThatDoesNotMatchTheCaseIsRejected) {
   }
   for (const Variant& c : v) {
     expect_rejected(c.bytes, c.what, c.message, target, tst, before);
-    EXPECT_FALSE(target.frame) << c.what;
+    EXPECT_FALSE(bars_of(target)) << c.what;
   }
 }
 
@@ -324,9 +325,9 @@ TEST(CheckpointFormat, RoundTripRestoresTheExactState) {
   Solver s(w);
   for (int i = 0; i < 300; ++i) s.step();
   RunState st;
-  st.solver.rate = s.rate;
-  st.solver.peak_stress = s.peak_stress;
-  st.solver.qs_peak_stress = 0.75 * s.peak_stress;
+  st.solver.rate = s.ctl.rate;
+  st.solver.peak_stress = s.ctl.peak_stress;
+  st.solver.qs_peak_stress = 0.75 * s.ctl.peak_stress;
   st.solver.qs_disp_at_peak = 1.5e-6;
   CurveRecorder rec(w);
   rec.record(s);
@@ -338,7 +339,7 @@ TEST(CheckpointFormat, RoundTripRestoresTheExactState) {
   decode_checkpoint(bytes, "memory", r, rs);
   EXPECT_EQ(state_hash(r), state_hash(w));
   EXPECT_EQ(r.step, 300u);
-  EXPECT_EQ(rs.solver.peak_stress, s.peak_stress);
+  EXPECT_EQ(rs.solver.peak_stress, s.ctl.peak_stress);
   EXPECT_EQ(rs.solver.qs_peak_stress, st.solver.qs_peak_stress);
   EXPECT_EQ(rs.solver.qs_disp_at_peak, st.solver.qs_disp_at_peak);
   ASSERT_EQ(rs.curve.size(), 1u);
@@ -614,8 +615,8 @@ TEST_F(Checkpoint, ReinforcedSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupte
     World w;
     RunState st;
     load_checkpoint(ckpt(stopped, 600).string(), w, st);
-    ASSERT_TRUE(w.frame) << "the checkpoint carries the frame module";
-    EXPECT_GT(w.frame->link.size(), 0);
+    ASSERT_TRUE(bars_of(w)) << "the checkpoint carries the frame module";
+    EXPECT_GT(bars_of(w)->link.size(), 0);
   }
   auto expect_as_ref = [&](const fs::path& d) {
     EXPECT_EQ(summary_key(d, "status"), "completed");
@@ -779,9 +780,9 @@ TEST_F(Checkpoint, NewContactsSplitRunResumedAtOneAndTwoThreadsEqualsUninterrupt
     World w;
     RunState st;
     load_checkpoint(ckpt(stopped, 900).string(), w, st);
-    ASSERT_TRUE(w.newc) << "the checkpoint carries the new-contact lists";
-    EXPECT_GT(w.newc->active_pairs() + w.newc->active_walls(), 0u) << "and some are in contact at the split";
-    EXPECT_GT(w.newc->rebuilds(), 0u);
+    ASSERT_TRUE(newc_of(w)) << "the checkpoint carries the new-contact lists";
+    EXPECT_GT(newc_of(w)->active_pairs() + newc_of(w)->active_walls(), 0u) << "and some are in contact at the split";
+    EXPECT_GT(newc_of(w)->rebuilds(), 0u);
   }
   const Outcome want = outcome(r);
   for (const char* threads : {"1", "2"}) {

@@ -162,7 +162,7 @@ TEST(Connectors, BuildSelectsLinksAndPlateContacts) {
     EXPECT_GT(n, 3);
     EXPECT_NEAR(A, cs.bars.plate_height * cs.specimen.thickness, 1e-9 * A) << "plate " << k;
   }
-  const auto mods = fm.modules();
+  const auto mods = fm.parts();
   EXPECT_EQ(mods[0], "frame(1 bars, 20 elements)");
   EXPECT_EQ(mods[1], "links(" + std::to_string(fm.link.size()) + ")");
   EXPECT_EQ(mods[2], "plates(2)");
@@ -519,10 +519,14 @@ TEST(Connectors, OutputsBarRowsAndVtk) {
   EXPECT_NE(rows[0].axial_stress_MPa, 0.0);
   const std::string dir = (std::filesystem::temp_directory_path() / "pm2d_connectors_vtk").string();
   std::filesystem::create_directories(dir);
-  std::vector<std::string> files;
+  std::vector<VtkFile> files;
   fm.vtk(r.w, dir, "000200", files);
-  ASSERT_EQ(files, (std::vector<std::string>{"bars_000200.vtu", "plates_000200.vtu"}));
-  for (const auto& f : files) EXPECT_GT(std::filesystem::file_size(dir + "/" + f), 500u);
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[0].series, "bars");
+  EXPECT_EQ(files[0].file, "bars_000200.vtu");
+  EXPECT_EQ(files[1].series, "plates");
+  EXPECT_EQ(files[1].file, "plates_000200.vtu");
+  for (const auto& f : files) EXPECT_GT(std::filesystem::file_size(dir + "/" + f.file), 500u);
   std::filesystem::remove_all(dir);
 }
 

@@ -142,7 +142,7 @@ TEST(MechanismLateral, BarLevelColumnMeasuresTheBandAroundTheLevel) {
   // bar-block: one level at 0.03 m of a 0.06 m block, so its ±0.05 m band, clipped to the
   // specimen, is the whole height: curve.csv's lateral strain, bitwise.
   World w = assemble(load_case(case_path("quick/bar-block.toml")));
-  ASSERT_TRUE(w.frame);
+  ASSERT_TRUE(bars_of(w));
   const MechanismOutput mo(fs::temp_directory_path().string(), w);
   const auto& cols = mo.columns();
   EXPECT_NE(std::find(cols.begin(), cols.end(), "lat_at_level_1"), cols.end());

@@ -48,12 +48,15 @@ void add_platens(World& w, double H) {
 TEST(NewContacts, OffByDefaultNothingIsBuilt) {
   Case cs = load_case(case_path("quick/tiny.toml"));
   World w = assemble(cs);
-  EXPECT_FALSE(w.newc);
-  for (const std::string& m : w.modules) EXPECT_NE(m, "new-contacts");
+  EXPECT_FALSE(newc_of(w));
+  for (const std::string& m : w.assembled) EXPECT_NE(m, "new-contacts");
+  EXPECT_TRUE(w.modules.empty()) << "a scene without bars or new contacts holds no module";
   cs.materials.new_contacts = true;
   World v = assemble(cs);
-  ASSERT_TRUE(v.newc);
-  EXPECT_EQ(v.modules.back(), "new-contacts");
+  ASSERT_TRUE(newc_of(v));
+  EXPECT_EQ(v.assembled.back(), "new-contacts");
+  ASSERT_EQ(v.modules.size(), 1u) << "the step list holds only the module present";
+  EXPECT_STREQ(v.modules.begin()->get()->name(), "new-contacts");
 }
 
 TEST(NewContacts, HeadOnCollisionOfTwoEqualDiscsIsElasticWithTheSpringsDuration) {
@@ -68,9 +71,9 @@ TEST(NewContacts, HeadOnCollisionOfTwoEqualDiscsIsElasticWithTheSpringsDuration)
   w.cs = cs;
   w.P.add(0.0, 0.0, kR, Material::Mortar, kNone);
   w.P.add(2 * kR + 0.02 * kR, 0.0, kR, Material::Mortar, kNone);  // closes in ≈ 650 steps
-  w.newc = NewContacts::build(w);
-  ASSERT_TRUE(w.newc);
-  ASSERT_EQ(w.newc->pairs.size(), 1u) << "the pair is within the skin";
+  if (auto m = NewContacts::build(w)) w.modules.add(std::move(m));
+  ASSERT_TRUE(newc_of(w));
+  ASSERT_EQ(newc_of(w)->pairs.size(), 1u) << "the pair is within the skin";
   Solver s(w);
   w.P.vx[0] = v;
   w.P.vx[1] = -v;
@@ -79,7 +82,7 @@ TEST(NewContacts, HeadOnCollisionOfTwoEqualDiscsIsElasticWithTheSpringsDuration)
   const double e0 = s.measure().kinetic;
   for (int i = 0; i < 4000; ++i) {
     s.step();
-    if (w.newc->active_pairs() > 0) ++in_contact;
+    if (newc_of(w)->active_pairs() > 0) ++in_contact;
     max_overlap = std::max(max_overlap, 2 * kR - (w.P.x[1] - w.P.x[0]));
   }
   EXPECT_NEAR(in_contact * w.dt, T, 0.01 * T);
@@ -89,7 +92,7 @@ TEST(NewContacts, HeadOnCollisionOfTwoEqualDiscsIsElasticWithTheSpringsDuration)
   EXPECT_NEAR(w.P.m[0] * w.P.vx[0] + w.P.m[1] * w.P.vx[1], 0.0, 1e-12 * m * v) << "momentum";
   EXPECT_NEAR(s.measure().kinetic, e0, 2e-3 * e0) << "elastic: no energy lost";
   EXPECT_EQ(w.P.w[0], 0.0);
-  EXPECT_EQ(w.newc->active_pairs(), 0u) << "apart again, no force";
+  EXPECT_EQ(newc_of(w)->active_pairs(), 0u) << "apart again, no force";
 }
 
 TEST(NewContacts, StiffnessCapKeepsACollisionStableAtATimestepTheNaturalSpringWouldNotSurvive) {
@@ -103,12 +106,12 @@ TEST(NewContacts, StiffnessCapKeepsACollisionStableAtATimestepTheNaturalSpringWo
   w.cs = cs;
   w.P.add(0.0, 0.0, kR, Material::Mortar, kNone);
   w.P.add(2 * kR + 0.02 * kR, 0.0, kR, Material::Mortar, kNone);
-  w.newc = NewContacts::build(w);
+  if (auto m = NewContacts::build(w)) w.modules.add(std::move(m));
   Solver s(w);
   w.P.vx[0] = v;
   w.P.vx[1] = -v;
   const double e0 = s.measure().kinetic;
-  s.energy_in0 = e0;  // the energy put in: the initial motion (for the guard)
+  s.ctl.energy_in0 = e0;  // the energy put in: the initial motion (for the guard)
   for (int i = 0; i < 400; ++i) {
     s.step();
     s.guard();
@@ -116,7 +119,7 @@ TEST(NewContacts, StiffnessCapKeepsACollisionStableAtATimestepTheNaturalSpringWo
   EXPECT_NEAR(w.P.m[0] * w.P.vx[0] + w.P.m[1] * w.P.vx[1], 0.0, 1e-12 * m * v) << "momentum";
   EXPECT_LT(w.P.vx[0], 0.0) << "bounced";
   EXPECT_NEAR(s.measure().kinetic, e0, 0.1 * e0) << "no energy created by the large step";
-  EXPECT_EQ(w.newc->active_pairs(), 0u);
+  EXPECT_EQ(newc_of(w)->active_pairs(), 0u);
 }
 
 TEST(NewContacts, FrictionDeceleratesASlidingDiscUntilItRollsAtTwoThirds) {
@@ -132,11 +135,11 @@ TEST(NewContacts, FrictionDeceleratesASlidingDiscUntilItRollsAtTwoThirds) {
   w.cs = cs;
   w.P.add(0.01, kR * (1 + 1e-3), kR, Material::Mortar, kNone);
   add_platens(w, 0.02);
-  w.newc = NewContacts::build(w);
-  ASSERT_EQ(w.newc->walls.size(), 1u) << "the bottom platen only";
+  if (auto m = NewContacts::build(w)) w.modules.add(std::move(m));
+  ASSERT_EQ(newc_of(w)->walls.size(), 1u) << "the bottom platen only";
   Solver s(w);
   for (int i = 0; i < 20000; ++i) s.step();
-  ASSERT_NEAR(w.newc->walls.Fn[0], -m * 9.81, 1e-6 * m * 9.81) << "settled: the platen carries the weight";
+  ASSERT_NEAR(newc_of(w)->walls.Fn[0], -m * 9.81, 1e-6 * m * 9.81) << "settled: the platen carries the weight";
   EXPECT_NEAR(w.walls[kBottomPlaten].F.y, -m * 9.81, 1e-6 * m * 9.81) << "and its reaction says so";
   w.cs.solver.damping = 0.0;
   const double mu = cs.materials.platen.mu, g = 9.81, v0 = 0.2;
@@ -165,12 +168,12 @@ TEST(NewContacts, AFallingDiscIsCaughtByAPlatenItNeverTouched) {
     w.cs = cs;
     w.P.add(0.01, 1.5 * kR, kR, Material::Mortar, kNone);  // R/2 above the platen: outside the skin
     add_platens(w, 0.02);
-    w.newc = NewContacts::build(w);
-    EXPECT_EQ(static_cast<bool>(w.newc), on);
+    if (auto m = NewContacts::build(w)) w.modules.add(std::move(m));
+    EXPECT_EQ(static_cast<bool>(newc_of(w)), on);
     Solver s(w);
     for (int i = 0; i < 100000; ++i) s.step();
     if (on) {
-      EXPECT_GT(w.newc->rebuilds(), 0u) << "the list was rebuilt as the disc fell";
+      EXPECT_GT(newc_of(w)->rebuilds(), 0u) << "the list was rebuilt as the disc fell";
       EXPECT_NEAR(w.P.y[0], kR - m * 9.81 / kn, 1e-3 * kR);
       EXPECT_NEAR(w.walls[kBottomPlaten].F.y, -m * 9.81, 1e-6 * m * 9.81);
     } else {
@@ -212,19 +215,19 @@ TEST(NewContacts, CrushedSpecimenIsDeterministicAtAnyThreadCountAndOnTheReferenc
       else s.step();
     }
     hash[k] = state_hash(w);
-    active = w.newc->active_pairs() + w.newc->active_walls();
-    rebuilds = w.newc->rebuilds();
+    active = newc_of(w)->active_pairs() + newc_of(w)->active_walls();
+    rebuilds = newc_of(w)->rebuilds();
     const Monitor m = s.measure();
     EXPECT_LT(m.energy_error, 0.05) << "energy balance with new contacts";
     // Bonded neighbours are never candidates: every candidate pair is a non-neighbour.
     std::set<std::pair<Index, Index>> bonded;
     for (std::size_t c = 0; c < w.C.size(); ++c) bonded.emplace(std::min(w.C.a[c], w.C.b[c]), std::max(w.C.a[c], w.C.b[c]));
-    ASSERT_GT(w.newc->pairs.size(), 0u);
-    for (std::size_t c = 0; c < w.newc->pairs.size(); ++c)
-      ASSERT_FALSE(bonded.count({w.newc->pairs.a[c], w.newc->pairs.b[c]})) << "candidate " << c << " is bonded";
-    for (std::size_t c = 0; c < w.newc->pairs.size(); ++c) {
-      ASSERT_LE(w.newc->pairs.Fn[c], 0.0) << "compression only";
-      ASSERT_LE(std::fabs(w.newc->pairs.Fs[c]), cs.materials.mm.mu * -w.newc->pairs.Fn[c] * (1 + 1e-12) + 1e-300);
+    ASSERT_GT(newc_of(w)->pairs.size(), 0u);
+    for (std::size_t c = 0; c < newc_of(w)->pairs.size(); ++c)
+      ASSERT_FALSE(bonded.count({newc_of(w)->pairs.a[c], newc_of(w)->pairs.b[c]})) << "candidate " << c << " is bonded";
+    for (std::size_t c = 0; c < newc_of(w)->pairs.size(); ++c) {
+      ASSERT_LE(newc_of(w)->pairs.Fn[c], 0.0) << "compression only";
+      ASSERT_LE(std::fabs(newc_of(w)->pairs.Fs[c]), cs.materials.mm.mu * -newc_of(w)->pairs.Fn[c] * (1 + 1e-12) + 1e-300);
     }
   }
   EXPECT_GT(active, 0u) << "the scene must really form new contacts";
@@ -244,7 +247,7 @@ TEST(NewContacts, WhileNoneFormsTheRunIsBitwiseTheRunWithout) {
   for (int i = 0; i < 2000; ++i) {
     so.step();
     sn.step();
-    ASSERT_EQ(on.newc->active_pairs() + on.newc->active_walls(), 0u) << "step " << i;
+    ASSERT_EQ(newc_of(on)->active_pairs() + newc_of(on)->active_walls(), 0u) << "step " << i;
   }
   EXPECT_TRUE(off.P.x == on.P.x && off.P.y == on.P.y && off.P.w == on.P.w);
   EXPECT_EQ(so.stress(), sn.stress());

@@ -1,12 +1,17 @@
 // Corotational frame element and frame module (docs/model.md §4.1, §4.5, §1): closed forms
 // solved by dynamic relaxation (damped leap-frog with density-scaled masses), patch tests
-// of one element, axial yield plateau and a plastic hinge.
+// of one element, axial yield plateau and a plastic hinge. The bars are stepped by the
+// production path: the bars module's bounds, masses, force and integration hooks
+// (FrameModule::standalone on a World without particles), so these closed forms test the
+// integrator a run uses.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 #include "frame/frame_store.hpp"
+#include "modules/bars/bars_module.hpp"
+#include "scene/world.hpp"
 #include "kernels/frame_element.hpp"
 
 namespace pm2d {
@@ -19,31 +24,43 @@ constexpr Real kPi = 3.14159265358979323846;
 
 FrameSection steel() { return make_bar_section(kE, kSy, kN, kD); }
 
-struct Cantilever {
+/// One bar of N_EL elements from (0, y) to (L, y), as the bars module of a run.
+FrameModule bar_module(Real y, Index n_el) {
   FrameStore s;
+  const Index sec = s.add_section(steel());
+  frame_build_straight_bar(s, 0.0, kL, y, sec, n_el);
+  return FrameModule::standalone(std::move(s));
+}
+
+/// Density scaling with Δt = 1 and safety 0.5 (the solver's defaults), local damping 0.7.
+constexpr Real kDt = 1.0, kSafety = 0.5, kDamping = 0.7;
+
+struct Cantilever {
+  World w;  // no particles, no walls: the bar alone
+  FrameModule m;
+  FrameStore& s;
   Index tip = 0;
-  explicit Cantilever(Index n_el = 20) {
-    const Index sec = s.add_section(steel());
-    frame_build_straight_bar(s, 0.0, kL, 0.1, sec, n_el);
-    frame_compute_stiffness_bounds(s);
-    frame_set_density_scaled_masses(s);
+  explicit Cantilever(Index n_el = 20) : m(bar_module(0.1, n_el)), s(m.frame) {
+    m.add_stiffness_bounds(w);
+    m.set_masses(w, kDt, kSafety, MassMode::DensityScaling);
     s.nodes.fix[0] = kFixAll;
     tip = s.nodes.size() - 1;
   }
+  void forces() { m.forces_omp(w); }  // the node sums are assigned (no links), then the elements add
+  void integrate() { m.integrate_omp(w, kDamping, kDt); }
 };
 
-// Dynamic relaxation: per step clear → element forces → external load → (check) → leap-frog.
+// Dynamic relaxation: per step element forces → external load → (check) → leap-frog.
 // Stops when the largest unbalanced force is below ftol and moment below mtol.
 template <class Load>
-long relax(FrameStore& s, Load&& load, Real ftol, Real mtol, long max_steps,
+long relax(Cantilever& c, Load&& load, Real ftol, Real mtol, long max_steps,
            long min_steps = 0) {
   for (long step = 0; step < max_steps; ++step) {
-    frame_clear_forces(s);
-    frame_accumulate_element_forces(s);
-    load(s, step);
-    const FrameResidual r = frame_max_unbalanced(s);
+    c.forces();
+    load(c.s, step);
+    const FrameResidual r = frame_max_unbalanced(c.s);
     if (step >= min_steps && r.force < ftol && r.moment < mtol) return step;
-    frame_leapfrog_step(s);
+    c.integrate();
   }
   return -1;
 }
@@ -66,7 +83,7 @@ TEST(Frame, CantileverTipLoadDynamicRelaxation) {
   const FrameSection sec = steel();
   const Real P = 10.0, EI = sec.E * sec.I;
   const long steps = relax(
-      c.s, [&](FrameStore& s, long) { s.nodes.fy[c.tip] -= P; }, 1e-6 * P, 1e-6 * P * kL,
+      c, [&](FrameStore& s, long) { s.nodes.fy[c.tip] -= P; }, 1e-6 * P, 1e-6 * P * kL,
       2000000);
   ASSERT_GE(steps, 0) << "dynamic relaxation did not converge";
   const Real delta = c.s.nodes.y[0] - c.s.nodes.y[c.tip];
@@ -279,7 +296,7 @@ TEST(Frame, AxialBarElasticAndYieldPlateau) {
   const Real EA = sec.E * sec.A, Ny = sec.N_y;
   const Real N = 0.5 * Ny;
   long steps = relax(
-      c.s, [&](FrameStore& s, long) { s.nodes.fx[c.tip] += N; }, 1e-10 * N, 1e-10 * N * kL,
+      c, [&](FrameStore& s, long) { s.nodes.fx[c.tip] += N; }, 1e-10 * N, 1e-10 * N * kL,
       2000000);
   ASSERT_GE(steps, 0);
   const Real delta = c.s.nodes.x[c.tip] - kL;
@@ -295,13 +312,12 @@ TEST(Frame, AxialBarElasticAndYieldPlateau) {
   c.s.nodes.vx[c.tip] = (3 * dy - delta) / ramp;
   Real max_N = 0;
   for (long k = 0; k < ramp; ++k) {
-    frame_clear_forces(c.s);
-    frame_accumulate_element_forces(c.s);
+    c.forces();
     for (const auto& h : c.s.elements.hist) max_N = std::fmax(max_N, h.N);
-    frame_leapfrog_step(c.s);
+    c.integrate();
   }
   c.s.nodes.vx[c.tip] = 0;
-  steps = relax(c.s, [](FrameStore&, long) {}, 1e-10 * Ny, 1e-10 * Ny * kL, 2000000);
+  steps = relax(c, [](FrameStore&, long) {}, 1e-10 * Ny, 1e-10 * Ny * kL, 2000000);
   ASSERT_GE(steps, 0);
   EXPECT_LE(max_N, Ny * (1 + 1e-14));
   Real ep_sum = 0;
@@ -320,7 +336,7 @@ TEST(Frame, AxialBarElasticAndYieldPlateau) {
   // is compressed into yield by the jump.
   const Real x_tip = c.s.nodes.x[c.tip];
   for (Index k = 1; k <= c.tip; ++k) c.s.nodes.x[k] -= 0.5 * dy * c.s.nodes.x[k] / x_tip;
-  steps = relax(c.s, [](FrameStore&, long) {}, 1e-10 * Ny, 1e-10 * Ny * kL, 2000000);
+  steps = relax(c, [](FrameStore&, long) {}, 1e-10 * Ny, 1e-10 * Ny * kL, 2000000);
   ASSERT_GE(steps, 0);
   for (const auto& h : c.s.elements.hist) EXPECT_NEAR(h.N, 0.5 * Ny, 1e-8 * Ny);
 }
@@ -340,7 +356,7 @@ TEST(Frame, PlasticHingeUnderTipLoadAboveLimit) {
   const long ramp = 400000;
   Real max_M = 0, M_at_half = 0;
   const long steps = relax(
-      c.s,
+      c,
       [&](FrameStore& s, long step) {
         const Real f = step < ramp ? static_cast<Real>(step) / ramp : 1.0;
         s.nodes.fy[c.tip] -= f * P;
@@ -400,13 +416,17 @@ TEST(FrameStore, EvenOddBatchesAreConflictFree) {
     }
   }
   for (const int v : seen) EXPECT_EQ(v, 1);
-  // Node masses follow the density-scaling rule m = k_t (Δt/2s)² = k_t for Δt = 1, s = 0.5.
-  frame_compute_stiffness_bounds(s);
-  frame_set_density_scaled_masses(s);
+  // Node masses follow the density-scaling rule m = k_t (Δt/2s)² = k_t for Δt = 1, s = 0.5
+  // (the bars module's set_masses, as in a run).
+  World w;
+  FrameModule m = FrameModule::standalone(s);
+  m.add_stiffness_bounds(w);
+  m.set_masses(w, kDt, kSafety, MassMode::DensityScaling);
   const FrameElementBounds eb = frame_element_bounds(steel(), kL / 20);
-  EXPECT_NEAR(1 / s.nodes.inv_m[0], eb.k_t, 1e-12 * eb.k_t);       // end node: 1 element
-  EXPECT_NEAR(1 / s.nodes.inv_m[5], 2 * eb.k_t, 1e-12 * eb.k_t);   // inner node: 2
-  EXPECT_NEAR(1 / s.nodes.inv_I[5], 2 * eb.k_r, 1e-12 * eb.k_r);
+  EXPECT_NEAR(1 / m.frame.nodes.inv_m[0], eb.k_t, 1e-12 * eb.k_t);       // end node: 1 element
+  EXPECT_NEAR(1 / m.frame.nodes.inv_m[5], 2 * eb.k_t, 1e-12 * eb.k_t);   // inner node: 2
+  EXPECT_NEAR(1 / m.frame.nodes.inv_I[5], 2 * eb.k_r, 1e-12 * eb.k_r);
+  EXPECT_EQ(m.node_tally.m[5], m.frame.nodes.k_t[5]) << "m = k_t exactly for Δt = 2s";
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 // and particles pushed against a platen they did not touch at the start (fragments would
 // otherwise pass through it). The law is in kernels/new_contact.hpp.
 //
-// A scene without the option has no NewContacts object: the step tests one null pointer and
-// pays nothing else (docs/architecture.md lesson 6).
+// A scene without the option has no such module in World::modules and pays nothing for it
+// (src/modules/module.hpp).
 //
 //   detection  Verlet list on a cell grid: candidates are the pairs within R_A + R_B + skin
 //              that have no bonded contact, and the particles within R + skin of a platen they
@@ -17,7 +17,7 @@
 //              candidate order (CSR). Race-free, no atomics, fixed order → bitwise
 //              deterministic at any thread count, like the coloured batches.
 //   walls      the platens' share is summed serially in candidate order after the platen
-//              contacts' reaction (Solver::walls_single), so σ_v includes it.
+//              contacts' reaction (hook wall_reactions_single), so σ_v includes it.
 //   stiffness  k_n = Ē A / d of the pair's contact type with A = t · 2R_AR_B/(R_A+R_B) and
 //              d = R_A + R_B (against a platen: A = t R, d = R, platen material) [choice].
 //              Masses are not recomputed when a contact forms (docs/model.md §1 would rescale them;
@@ -34,6 +34,7 @@
 #include "core/field_table.hpp"
 #include "core/types.hpp"
 #include "kernels/new_contact.hpp"
+#include "modules/module.hpp"
 
 namespace pm2d {
 
@@ -75,21 +76,33 @@ struct OverlapAllowance {
   }
 };
 
-class NewContacts {
+/// The module; its checkpoint section is in new_contacts_checkpoint.cpp.
+class NewContacts final : public Module {
  public:
+  std::unique_ptr<Module> clone() const override { return std::make_unique<NewContacts>(*this); }
+  const char* name() const override { return "new-contacts"; }
+  static const ModuleType& type();
+
   /// nullptr unless the case sets materials.new_contacts. Call after the bonded and platen
   /// contacts exist (they define what is excluded); records the set-up overlaps.
   static std::unique_ptr<NewContacts> build(World& w);
 
   /// After the masses are set (Solver::setup): stiffness caps, then the first list.
   void set_limits(const World& w);
+  void after_masses(World& w) override { set_limits(w); }
   /// Inside the step's parallel region, before the forces: rebuild the list if the
   /// displacements since the last build may have used up the skin (every thread calls it).
   void update_omp(World& w);
+  void before_forces_omp(World& w) override { update_omp(w); }
   /// Inside the parallel region, after the other contact loops: candidate loop + gather.
-  void forces_omp(World& w, bool energy);
+  void forces_omp(World& w, bool energy) override;
   /// Serial, after wall_reactions: adds the platen candidates' reaction to their walls.
   void wall_reactions(World& w) const;
+  void wall_reactions_single(World& w) override { wall_reactions(w); }
+  void add_energy(Monitor& m) const override;
+  void vtk(const World& w, const std::string& dir, const std::string& tag,
+           std::vector<VtkFile>& files) const override;
+  void summary(const World& w, JsonObject& j) const override;
 
   /// Monitors.
   double strain_energy() const;
@@ -97,8 +110,8 @@ class NewContacts {
   std::size_t active_pairs() const;  ///< candidates in contact now
   std::size_t active_walls() const;
   std::uint64_t rebuilds() const { return rebuilds_; }
-  void hash(Hasher& h);
-  std::string non_finite() const;
+  void hash(Hasher& h) const override;
+  std::string non_finite() const override;
 
   /// Checkpoint restore: after the stores and the reference state are read, rebuild what is
   /// derived (exclusions, gather lists, stiffnesses) from them and the World.

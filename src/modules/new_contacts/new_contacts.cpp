@@ -1,4 +1,4 @@
-#include "contacts/new_contacts.hpp"
+#include "modules/new_contacts/new_contacts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,11 @@
 #include <tuple>
 
 #include "core/hash.hpp"
+#include "io/json.hpp"
+#include "io/vtk.hpp"
 #include "scene/assemble.hpp"
 #include "scene/world.hpp"
+#include "solver/monitor.hpp"
 
 namespace pm2d {
 namespace {
@@ -349,13 +352,55 @@ std::size_t NewContacts::active_walls() const {
   return static_cast<std::size_t>(std::count_if(walls.Fn.begin(), walls.Fn.end(), [](Real f) { return f < 0; }));
 }
 
-void NewContacts::hash(Hasher& h) {
+void NewContacts::hash(Hasher& h) const {
   h.value(rebuilds_);
+  auto& self = const_cast<NewContacts&>(*this);  // the field tables hand out mutable columns; nothing is written
   auto cols = [&h](const char*, const auto& col, unsigned flags) {
     if (flags & kHash) h.column(col);
   };
-  pairs.for_each_field(cols);
-  walls.for_each_field(cols);
+  self.pairs.for_each_field(cols);
+  self.walls.for_each_field(cols);
+}
+
+void NewContacts::add_energy(Monitor& m) const {
+  m.strain += strain_energy();
+  m.dissipated += dissipated();
+}
+
+void NewContacts::summary(const World&, JsonObject& j) const {
+  // How many are in contact at the end, and the list rebuilds.
+  j.object("new_contacts").set("pairs_in_contact", active_pairs()).set("platen_in_contact", active_walls())
+      .set("rebuilds", rebuilds());
+}
+
+// The new contacts carrying force as segments: particle to particle, and particle centre to
+// its contact point on a platen (points: the particles, then those contact points). Fields:
+// normal and shear force (N), kind 0 pair / 1 platen.
+void NewContacts::vtk(const World& w, const std::string& dir, const std::string& tag,
+                      std::vector<VtkFile>& files) const {
+  const ParticleStore& P = w.P;
+  std::vector<double> px(P.x), py(P.y), fn, ft;
+  std::vector<std::int32_t> conn;
+  std::vector<std::uint8_t> kind;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!(pairs.Fn[k] < 0)) continue;
+    conn.push_back(pairs.a[k]); conn.push_back(pairs.b[k]);
+    fn.push_back(pairs.Fn[k]); ft.push_back(pairs.Fs[k]); kind.push_back(0);
+  }
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    if (!(walls.Fn[k] < 0)) continue;
+    const Index a = walls.a[k];
+    const Wall& W = w.walls[walls.b[k]];
+    const V2 x{P.x[a], P.y[a]}, nw = W.normal(), xc = x + dot(W.X - x, nw) * nw;
+    conn.push_back(a); conn.push_back(static_cast<std::int32_t>(px.size()));
+    px.push_back(xc.x); py.push_back(xc.y);
+    fn.push_back(walls.Fn[k]); ft.push_back(walls.Fs[k]); kind.push_back(1);
+  }
+  const std::string f = "new-contacts_" + tag + ".vtu";
+  write_vtu_lines(dir + "/" + f, px.size(), px.data(), py.data(), kind.size(), conn.data(),
+                  {VtkField::scalar("normal_force", fn.data()), VtkField::scalar("shear_force", ft.data()),
+                   VtkField::scalar("kind", kind.data())});
+  files.push_back({"new-contacts", f});
 }
 
 std::string NewContacts::non_finite() const {

@@ -1,4 +1,4 @@
-// The reinforced model's module; see frame_module.hpp (docs/model.md §4, §1, §5).
+// The bars module; see bars_module.hpp (docs/model.md §4, §1, §5).
 //
 // Decisions (each marked [choice] where it is made, and in docs/model.md §4):
 //  - Levels and plates are numbered from 1 (bottom level = 1) in names and bars.csv.
@@ -12,16 +12,18 @@
 //  - Bars carry no self-weight (gravity acts on particles only; steel is < 1 % of the mass).
 //  - A prescribed node DOF (FrameFix) keeps its velocity and takes no damping; the work
 //    its support does, −f·v Δt, is tallied per node (external_work) for energy balances.
-#include "frame/frame_module.hpp"
+#include "modules/bars/bars_module.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 
 #include "core/hash.hpp"
+#include "io/json.hpp"
 #include "io/vtk.hpp"
 #include "kernels/integrator.hpp"
 #include "scene/world.hpp"
+#include "solver/monitor.hpp"
 
 namespace pm2d {
 
@@ -78,6 +80,21 @@ Real FrameModule::plate_bearing_width(const Case& cs, std::size_t level) {
   // bears on its full thickness, as before this key existed.
   const Real n = static_cast<Real>(cs.bars.per_level[level]);
   return std::min<Real>(cs.specimen.thickness, n * cs.bars.plate_width);
+}
+
+FrameModule FrameModule::standalone(FrameStore store) {
+  FrameModule m;
+  m.frame = std::move(store);
+  for (const FrameBar& b : m.frame.bars) m.level_heights.push_back(m.frame.nodes.y[b.first_node]);
+  const Index nn = m.frame.nodes.size();
+  resize_store(m.node_tally, static_cast<std::size_t>(nn));
+  for (Index k = 0; k < nn; ++k) {
+    m.node_tally.x0[k] = m.frame.nodes.x[k];
+    m.node_tally.y0[k] = m.frame.nodes.y[k];
+  }
+  resize_store(m.element_tally, static_cast<std::size_t>(m.frame.elements.size()));
+  m.restore_derived(MassMode::DensityScaling);
+  return m;
 }
 
 std::unique_ptr<FrameModule> FrameModule::build(const Case& cs, World& w) {
@@ -434,7 +451,7 @@ double FrameModule::external_work() const {
 }
 
 void FrameModule::vtk(const World& w, const std::string& dir, const std::string& tag,
-                      std::vector<std::string>& files) const {
+                      std::vector<VtkFile>& files) const {
   const FrameNodes& n = frame.nodes;
   const FrameElements& el = frame.elements;
   {
@@ -463,7 +480,7 @@ void FrameModule::vtk(const World& w, const std::string& dir, const std::string&
                      VtkField::scalar("moment", moment.data())},
                     {VtkField::vector2("displacement", ux.data(), uy.data()),
                      VtkField::scalar("theta", n.th.data())});
-    files.push_back(name);
+    files.push_back({"bars", name});
   }
   if (plates.size() > 0) {
     // Each plate's inner face as a segment of the plate height, turned with its node.
@@ -490,7 +507,7 @@ void FrameModule::vtk(const World& w, const std::string& dir, const std::string&
     write_vtu_lines(dir + "/" + name, 2 * np, px.data(), py.data(), np, conn.data(),
                     {VtkField::vector2("force", fx.data(), fy.data()),
                      VtkField::scalar("moment", mz.data())});
-    files.push_back(name);
+    files.push_back({"plates", name});
   }
 }
 
@@ -531,7 +548,16 @@ void FrameModule::restore_derived(MassMode mode) {
   mass_mode_ = mode;
 }
 
-std::vector<std::string> FrameModule::modules() const {
+void FrameModule::add_energy(Monitor& m) const {
+  m.kinetic += kinetic_energy();
+  m.strain += strain_energy();
+  m.damping += damping_work();
+  m.dissipated += dissipated();
+}
+
+void FrameModule::summary(const World&, JsonObject& j) const { j.set("bar_links", links()); }
+
+std::vector<std::string> FrameModule::parts() const {
   std::vector<std::string> m;
   m.push_back(fmt::format("frame({} bars, {} elements)", frame.bars.size(), frame.elements.size()));
   if (link.size() > 0) m.push_back(fmt::format("links({})", link.size()));

@@ -1,10 +1,10 @@
-// The reinforced model's module (docs/model.md §4): steel connectors as plane-frame elements
+// The bars module (docs/model.md §4): steel connectors as plane-frame elements
 // (src/frame/frame_store.*), bar–particle links (src/interface/), and rigid end plates (walls
-// of World::walls with plate contacts in World::WC). A scene without bars has no
-// FrameModule at all: the step tests one pointer and pays nothing else (docs/architecture.md lesson 6).
+// of World::walls with plate contacts in World::WC). A scene without bars has no such
+// module in World::modules and pays nothing for it (src/modules/module.hpp).
 //
-// How the step calls it (src/solver/solver.cpp), inside the step's OpenMP parallel region:
-//   single   sync_plates        plate walls take their end node's position/velocity/rotation
+// Its hooks in the step (src/solver/step.cpp), inside the step's OpenMP parallel region:
+//   serial   sync_plates        plate walls take their end node's position/velocity/rotation
 //            … pair and wall-contact batches (particles) …
 //   all      forces_omp         link loop (one link per particle → parallel over links
 //                               writing particles, node shares stored per link); node
@@ -26,6 +26,7 @@
 #include "core/types.hpp"
 #include "frame/frame_store.hpp"
 #include "interface/links.hpp"
+#include "modules/module.hpp"
 #include "scene/case.hpp"
 
 namespace pm2d {
@@ -125,11 +126,20 @@ struct BarProfileRow {
   double extreme_fibre_stress_MPa;  ///< |N|/A + |M|/W_el
 };
 
-/// Concrete class (no calls): its stores are public members declared below the
-/// interface, each with a `for_each_field` table so that checkpoint and hash reach every
-/// column.
-class FrameModule {
+/// Its stores are public members declared below the interface, each with a
+/// `for_each_field` table so that checkpoint and hash reach every column; the checkpoint
+/// sections are in bars_checkpoint.cpp.
+class FrameModule final : public Module {
  public:
+  std::unique_ptr<Module> clone() const override { return std::make_unique<FrameModule>(*this); }
+  const char* name() const override { return "bars"; }
+  std::vector<std::string> parts() const override;
+  static const ModuleType& type();
+
+  /// A module of bare bars: STORE's nodes and elements, no links, no plates (the frame
+  /// tests' closed forms step it through the production hooks: add_stiffness_bounds,
+  /// set_masses, forces_omp, integrate_omp, on a World without particles).
+  static FrameModule standalone(FrameStore store);
 
   /// nullptr when the case has no bars. Builds bars, links (particle selection, docs/model.md
   /// §4.3), plates and their contacts (appended to w.WC / w.walls; the caller recolours).
@@ -138,11 +148,11 @@ class FrameModule {
   /// Set-up, after the particles' own bounds (pair + wall contacts) are summed: adds the
   /// link bounds to w.P.k_t / k_th (§4.5 particle side) and computes the node bounds
   /// (elements + links node side + plate contacts).
-  void add_stiffness_bounds(World& w);
+  void add_stiffness_bounds(World& w) override;
   /// Node (and plate) masses: density scaling m = k (Δt/2s)², or real steel masses.
-  void set_masses(const World& w, double dt, double safety, MassMode mode);
+  void set_masses(const World& w, double dt, double safety, MassMode mode) override;
   /// Real-mass mode: the smallest 2√(m/k) over nodes (+ entity description for messages).
-  double critical_dt(std::string* who) const;
+  double critical_dt(std::string* who) const override;
 
   /// Validates the [bars] keys that depend on each other or on the specimen (list lengths,
   /// levels inside the height); throws InputError naming the key. Called by build().
@@ -155,27 +165,32 @@ class FrameModule {
   void sync_plates(World& w);
   void forces_omp(World& w);
   void plate_reactions(World& w);
-  void integrate_omp(World& w, double damping, double dt);
+  void integrate_omp(World& w, double damping, double dt) override;
+  // The step's hooks (module.hpp).
+  void before_step(World& w) override { sync_plates(w); }
+  void forces_omp(World& w, bool) override { forces_omp(w); }
+  void after_walls_single(World& w) override { plate_reactions(w); }
+  void add_energy(Monitor& m) const override;
 
   /// Monitors and output.
   std::vector<BarRow> bar_rows(const World& w) const;
   /// Every element of every level, level by level (output rows only: not in the step).
   std::vector<BarProfileRow> bar_profile() const;
   std::size_t links() const;
-  double kinetic_energy() const;
+  double kinetic_energy() const override;
   double strain_energy() const;      ///< elements + links, J
   double damping_work() const;       ///< cumulative, J
   double dissipated() const;         ///< plastic work of elements + bond slip, J
-  double external_work() const;      ///< cumulative work of prescribed node DOFs, J (tests)
+  double external_work() const override;  ///< cumulative work of prescribed node DOFs, J
   /// Writes DIR/bars_TAG.vtu (and DIR/plates_TAG.vtu with plates; the plates' forces come
-  /// from W's walls) and appends the file names, relative to DIR, to FILES.
+  /// from W's walls) and appends them to FILES (series "bars", "plates").
   void vtk(const World& w, const std::string& dir, const std::string& tag,
-           std::vector<std::string>& files) const;
+           std::vector<VtkFile>& files) const override;
+  void summary(const World& w, JsonObject& j) const override;
   /// Hash of node state, element and link history (added to the state hash).
-  void hash(Hasher& h) const;
+  void hash(Hasher& h) const override;
   /// Non-finite check; returns a description of the first bad entity or "".
-  std::string non_finite() const;
-  std::vector<std::string> modules() const;  ///< e.g. {"frame", "links", "plates"}
+  std::string non_finite() const override;
 
   /// Checkpoint restore (src/io/checkpoint_sections.cpp): once the public stores below have
   /// been read into a fresh module, rebuilds what is derived from them and not stored —

@@ -1,0 +1,142 @@
+// The step. Start reading here: every phase of one step, in order, is in this file.
+//
+//   one step t → t+Δt                                                 who
+//   ┌ before_step          plate walls follow their bar end nodes      modules (bars), serial
+//   ├ wall kinematics      each wall's motion over the step            serial
+//   │  ── one OpenMP parallel region ───────────────────────────────────────────────────────
+//   ├ before_forces_omp    new-contact list rebuilt when the skin is   modules (new contacts)
+//   │                      used up
+//   ├ zero forces                                                      omp for
+//   ├ pair-contact batches F(x(t), v(t−½)), one colour at a time       omp for per batch
+//   ├ wall-contact batches platens and plates                          omp for per batch
+//   ├ forces_omp           bars: links, node gather, element batches;  modules
+//   │                      new contacts: candidates, gather
+//   ├ adaptive control     every 25 steps: unbalanced ratio → rate     omp single
+//   ├ walls                reactions (+ wall_reactions_single: the new omp single
+//   │                      contacts' platen share); platen control:
+//   │                      work, peak, wall integration, next velocity;
+//   │                      after_walls_single: plate reactions → nodes
+//   ├ integrate particles  damping, v(t+½), x(t+Δt)                    omp for
+//   ├ integrate_omp        bar nodes (plates re-synced)                modules
+//   │  ── end of the region ────────────────────────────────────────────────────────────────
+//   └ step + 1; the quasi-static peak sampled every guard interval     serial
+//
+// A module's hooks run in registry order (src/modules/registry.cpp); a scene without a
+// module does not have it in World::modules and runs none of its phases. Masses come from
+// density scaling (default, Δt = 1) or are real with the critical Δt (docs/model.md §1). All
+// accumulation orders are fixed, so the state after N steps is bitwise identical at any
+// thread count (tests/system/test_determinism.cpp, tests/system/test_pinned.cpp).
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/integrator.hpp"
+#include "solver/solver.hpp"
+
+namespace pm2d {
+
+// Adaptive platen control (docs/model.md §3.3). Every kAdaptEvery steps the unbalanced-force
+// ratio r is smoothed (exponential average over ≈ 4 updates, so one noisy reading does not
+// steer) and the rate is scaled by (target / r̄)^½, limited to −10 % … +2 % per update:
+// quick to slow down when the assembly falls out of equilibrium, slow to speed up, so the
+// rate never bursts while damage is developing (a burst followed by a hold damages more than
+// a steady path and lowers the peak). The first kAdaptStart steps are the platen's start-up
+// transient and are not used. The ratio comes from thread-count-independent sums, so
+// adaptive runs stay bitwise deterministic.
+constexpr std::uint64_t kAdaptEvery = 25, kAdaptStart = 500;
+
+void Solver::step() {
+  w_.modules.each([&](Module& m) { m.before_step(w_); });
+  wall_kinematics(w_, wk_);
+  const bool adapt = w_.cs.loading.mode == LoadingMode::Adaptive && (w_.step + 1) % kAdaptEvery == 0;
+#pragma omp parallel if (parallel_)
+  {
+    for (const ModulePtr& m : w_.modules) m->before_forces_omp(w_);
+    zero_forces_omp(w_);
+    pair_forces_omp(w_, lt_, ctl.energy);
+    wall_forces_omp(w_, lt_, wk_, ctl.energy);
+    for (const ModulePtr& m : w_.modules) m->forces_omp(w_, ctl.energy);
+    if (adapt) {
+      const double r = unbalanced_ratio_omp();
+#pragma omp single
+      adapt_rate_single(r);
+    }
+#pragma omp single
+    walls_single();
+    integrate_omp();
+    for (const ModulePtr& m : w_.modules) m->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
+  }
+  ++w_.step;
+  sample_quasi_static_peak();
+}
+
+// The serial reference path (tests): the same phases with the reference force loop.
+void Solver::step_reference() {
+  w_.modules.each([&](Module& m) { m.before_step(w_); });
+  wall_kinematics(w_, wk_);
+  w_.modules.each([&](Module& m) { m.before_forces_omp(w_); });
+  reference_forces(w_, lt_, wk_, ctl.energy);
+  w_.modules.each([&](Module& m) { m.forces_omp(w_, ctl.energy); });
+  // reference_forces already summed the reactions; walls_single sums them again (same order).
+  walls_single();
+  integrate_omp();
+  w_.modules.each([&](Module& m) { m.integrate_omp(w_, w_.cs.solver.damping, w_.dt); });
+  ++w_.step;
+  sample_quasi_static_peak();
+}
+
+void Solver::integrate_omp() {
+  ParticleStore& P = w_.P;
+  const Index n = static_cast<Index>(P.size());
+  const Real a = w_.cs.solver.damping, dt = w_.dt;
+  const bool grav = w_.cs.solver.gravity;
+#pragma omp for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const Real fy = grav ? P.fy[i] - 9.81 * P.m[i] : P.fy[i];
+    Real pw = integ::damped_dof(P.x[i], P.vx[i], P.fx[i], P.inv_m[i], a, dt);
+    pw += integ::damped_dof(P.y[i], P.vy[i], fy, P.inv_m[i], a, dt);
+    pw += integ::damped_dof(P.th[i], P.w[i], P.mz[i], P.inv_I[i], a, dt);
+    P.e_damp[i] -= pw * dt;
+  }
+}
+
+// Walls: reaction, external work (trapezoid over the step's displacement, consistent with
+// the incremental contact law), loading, integration. Serial and tiny.
+void Solver::walls_single() {
+  wall_reactions(w_);
+  w_.modules.each([&](Module& m) { m.wall_reactions_single(w_); });
+  control_single();
+  w_.modules.each([&](Module& m) { m.after_walls_single(w_); });
+}
+
+// The platen control: work of the imposed motion, peak, wall integration, next velocity.
+void Solver::control_single() {
+  if (w_.walls.size() <= kTopPlaten) return;
+  Wall& top = w_.walls[kTopPlaten];
+  const V2 F = top.F;
+  // Work of the imposed translation on the assembly: the force on the assembly is −F.
+  ctl.work_ext += -0.5 * dot(ctl.prev_top_force + F, top.v) * w_.dt;
+  ctl.prev_top_force = F;
+  const double s = stress();
+  if (s > ctl.peak_stress) { ctl.peak_stress = s; ctl.disp_at_peak = disp(); }
+  for (Wall& W : w_.walls) {
+    if (W.rot_free && W.inv_I > 0) {
+      Real pw = integ::damped_dof(W.phi, W.w, W.M, W.inv_I, w_.cs.solver.damping, w_.dt);
+      W.work -= pw * w_.dt;  // damping dissipation of the wall's rotation
+    }
+    if (W.moves) W.X = W.X + w_.dt * W.v;
+  }
+  if (top.moves) top.v = {0.0, -ctl.rate};  // imposed for the next step (compression); a held platen stays put
+}
+
+
+void Solver::adapt_rate_single(double ratio) {
+  const LoadingSection& L = w_.cs.loading;
+  ctl.ratio_avg = ctl.ratio_avg > 0 ? 0.75 * ctl.ratio_avg + 0.25 * ratio : ratio;
+  ctl.last_ratio = ratio;
+  if (w_.step < kAdaptStart || ctl.ratio_avg <= 0) return;
+  const double f = std::clamp(std::sqrt(L.adaptive_target / ctl.ratio_avg), 0.90, 1.02);
+  ctl.rate = std::clamp(ctl.rate * f, L.rate_min, L.rate_max);
+  if (w_.walls.size() > kTopPlaten && w_.walls[kTopPlaten].moves) w_.walls[kTopPlaten].v = {0.0, -ctl.rate};
+}
+
+}  // namespace pm2d
