@@ -46,8 +46,10 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 SBS = HERE / "side_by_side"
 sys.path.insert(0, str(SBS))
+sys.path.insert(0, str(ROOT / "tools"))
 import export_assembly  # noqa: E402
 import lammps_bonds  # noqa: E402
+from pm2d_outputs import particle_count, read_summary  # noqa: E402
 
 QUICK_SETS = ["specimen.width=0.2", "specimen.height=0.2"]
 
@@ -132,7 +134,7 @@ def pm2d_run(pm2d, case, sets, threads, steps, out_dir):
            "--set", f"run.max_steps={steps}", "--set", "checkpoint.every_minutes=0",
            "--set", "checkpoint.every_steps=0", "--set", "output.vtk=false"] + sets_args(sets)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    s = json.loads((out_dir / "summary.json").read_text())
+    s = read_summary(out_dir, strict=True)
     contacts = sum(s["contacts"].values())
     if s["status"] != "completed" or s["steps"] != steps:
         raise RuntimeError(f"pm2d run {out_dir}: status {s['status']}, {s['steps']} of {steps} steps")
@@ -152,7 +154,7 @@ def bench_pm2d(pm2d, case, sets, threads, seconds, repeat, work, lock):
             "pair_contacts": contacts - best["contacts"].get("platen", 0), "steps": steps,
             "seconds": best["step_seconds"], "updates_per_s": contacts * steps / best["step_seconds"],
             "samples": [contacts * steps / x["step_seconds"] for x in runs],
-            "particles": sum(best["particles"].values()), "version": best.get("version", "?"),
+            "particles": particle_count(best), "version": best.get("version", "?"),
             "state_hash": best.get("state_hash"), "same_hash_every_run": len(hashes) == 1,
             "load": load, "other_load_cores": m.other_cores}
 

@@ -4,8 +4,6 @@
 usage: tools/plot_curve.py OUT_DIR [OUT_DIR ...]   → OUT_DIR/curve.png (one per folder)
                                                    and OUT_DIR/mechanism.png (tools/plot_mechanism.py)
 """
-import csv
-import json
 import os
 import sys
 
@@ -14,24 +12,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from outfiles import save_figure, run_over_folders  # noqa: E402  (tools/ is on sys.path: the script's folder)
-
-
-def read_curve(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    cols = {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
-    return cols
+from pm2d_outputs import read_curve, read_summary  # noqa: E402
 
 
 def plot(out_dir):
-    c = read_curve(os.path.join(out_dir, "curve.csv"))
+    c = read_curve(out_dir)
     if not c:
         print(f"{out_dir}: empty curve", file=sys.stderr)
         return None
-    summary = {}
-    sp = os.path.join(out_dir, "summary.json")
-    if os.path.exists(sp):
-        summary = json.load(open(sp))
+    summary = read_summary(out_dir) or {}
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
     ax[0].plot(c["disp_mm"], c["stress_MPa"], "k-", lw=1.5)
     ax[0].set_xlabel("top platen displacement δ_v (mm)")

@@ -10,7 +10,6 @@ Middle: the fraction of mortar contacts on the compressive cap (bed-joint crushi
 Right: cracked contacts by joint class (bed, leaf, face, stone–stone, platen).
 tools/plot_curve.py calls this for every folder that has a mechanism.csv.
 """
-import csv
 import os
 import sys
 
@@ -19,15 +18,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from outfiles import save_figure, run_over_folders  # noqa: E402  (tools/ is on sys.path: the script's folder)
+from pm2d_outputs import read_mechanism, read_resolved  # noqa: E402
 
 CRACKS = [("cracks_bed", "bed joints"), ("cracks_leaf", "leaf joint (central third)"),
           ("cracks_face", "face joints (outer thirds)"), ("cracks_ss", "stone–stone"), ("cracks_platen", "platen")]
-
-
-def read_columns(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
 
 
 def band_columns(cols):
@@ -37,10 +31,8 @@ def band_columns(cols):
 def specimen_height(out_dir):
     """specimen.height of the run's case.resolved.toml, or None (bands are then numbered)."""
     try:
-        import tomllib
-        with open(os.path.join(out_dir, "case.resolved.toml"), "rb") as f:
-            return float(tomllib.load(f)["specimen"]["height"])
-    except (ImportError, OSError, KeyError, ValueError):
+        return float(read_resolved(out_dir)["specimen"]["height"])
+    except (TypeError, KeyError, ValueError):
         return None
 
 
@@ -58,8 +50,7 @@ def profile_rows(stress):
 
 
 def plot(out_dir):
-    path = os.path.join(out_dir, "mechanism.csv")
-    c = read_columns(path) if os.path.isfile(path) else {}
+    c = read_mechanism(out_dir)
     if not c:
         print(f"{out_dir}: no mechanism rows", file=sys.stderr)
         return None

@@ -2,7 +2,7 @@
 
 A wall's layout (the generated stones and the particle packing) follows from the case key
 run.seed; one layout per variant is one sample. With --seeds every selected variant runs on
-each seed as run VARIANT-sK (folder OUT/VARIANT-sK/, see study_lib.run_id), and the same
+each seed as run VARIANT-sK (folder OUT/VARIANT-sK/, see study_cases.run_id), and the same
 seed gives every variant the same stones and particles, so the layouts are paired: the gain
 of a variant over urm is computed per layout, gain_k = peak(variant, k) / peak(urm, k) - 1,
 and then summarised over the seeds.
@@ -23,10 +23,13 @@ import math
 import os
 import statistics
 
-import study_lib as L
-from outfiles import save_figure, write_atomic
+import study_analysis as A
+import study_cases as C
+import study_plots as P
+import study_tables as T
+from outfiles import write_atomic
 
-CSV_BAR_LEVELS = L.CSV_BAR_LEVELS
+CSV_BAR_LEVELS = T.CSV_BAR_LEVELS
 
 # (key, markdown heading, format, the per-run flag that makes the value a lower bound)
 QUANTITIES = [
@@ -65,7 +68,7 @@ SEED_COLUMNS = (["variant", "seed", "run", "status", "layout", "bond", "plates",
 def seeded_runs(out, variants=None, seeds=None):
     """[(run id, variant, seed)] of the seeded runs in OUT that have a summary.json, in the
     matrix order, then by seed; only VARIANTS / SEEDS when given."""
-    names = L.matrix_names()
+    names = C.matrix_names()
     order = {n: i for i, n in enumerate(names)}
     found = []
     try:
@@ -73,7 +76,7 @@ def seeded_runs(out, variants=None, seeds=None):
     except OSError:
         return []
     for e in entries:
-        m = L.SEED_SUFFIX.fullmatch(e)
+        m = C.SEED_SUFFIX.fullmatch(e)
         if not m or m.group(1) not in order or not os.path.exists(os.path.join(out, e, "summary.json")):
             continue
         v, k = m.group(1), int(m.group(2))
@@ -93,17 +96,17 @@ def values(r):
         h, m = bars[i - 1] if i <= len(bars) else (None, None)
         v[f"bar_level{i}_height_m"], v[f"bar_level{i}_max_abs_stress_MPa"] = h, m
     v["peak_is_lower_bound"] = bool(r.get("peak_is_lower_bound"))
-    v["ductility_is_lower_bound"] = L.ductility_is_lower_bound(r)
-    v["dynamic"] = (r.get("max_ke_ratio_pre_peak") or 0) > L.KE_DYNAMIC
+    v["ductility_is_lower_bound"] = A.ductility_is_lower_bound(r)
+    v["dynamic"] = (r.get("max_ke_ratio_pre_peak") or 0) > A.KE_DYNAMIC
     return v
 
 
 def collect(out, variants=None, seeds=None):
-    """The analysed seeded runs (study_lib.analyse rows with variant, seed, the values and
+    """The analysed seeded runs (study_analysis.analyse rows with variant, seed, the values and
     the paired gain increase_over_urm_pct against urm on the same seed)."""
     rows = []
     for rid, v, k in seeded_runs(out, variants, seeds):
-        r = L.analyse(os.path.join(out, rid), rid)
+        r = A.analyse(os.path.join(out, rid), rid)
         if r is None:
             continue
         r["variant"], r["seed"] = v, k
@@ -304,10 +307,7 @@ def seeds_text(seeds):
 
 def markdown_table(summ, keys=None):
     cols = [c for c in MD_COLUMNS if keys is None or c[0] in keys]
-    lines = ["| " + " | ".join(h for _, h in cols) + " |", "|" + "---|" * len(cols)]
-    for s in summ:
-        c = md_cells(s)
-        lines.append("| " + " | ".join(c[k] for k, _ in cols) + " |")
+    lines = T.md_lines([h for _, h in cols], ([c[k] for k, _ in cols] for c in map(md_cells, summ)))
     notes = ["", "Each variant ran on every seed (run.seed: the generated stones and the particle packing; "
              "the same seed is the same layout for every variant). Cells: mean ± sample standard deviation "
              "[min, max] over the n seeds (one value: one seed, or every seed the same). ≥: at least one "
@@ -318,7 +318,7 @@ def markdown_table(summ, keys=None):
              "variant's peak is a lower bound on some seed (unless urm's is too on a seed: then the gain is no "
              "bound, and the cell says so). Stress: vertical compressive stress σ_v on the top platen (MPa); "
              "δ: top-platen shortening (mm); E: initial modulus ('dynamic on k': k seeds with a kinetic/strain "
-             f"ratio above {L.KE_DYNAMIC:g} before the peak); bar stresses: largest absolute axial stress at "
+             f"ratio above {A.KE_DYNAMIC:g} before the peak); bar stresses: largest absolute axial stress at "
              "mid-span of each level (tension > 0); cracks: tensile + shear cracked contacts. "
              "Per seed: summary_seeds.csv."]
     return "\n".join(lines + notes) + "\n"
@@ -363,11 +363,11 @@ def band(rs):
 
 def _mean_curve(ax, rs, n):
     """Mean curve over the seeds with its min–max band, and the mean peak (± sd both ways)."""
-    st = L._style(n)
+    st = P.run_style(n)
     x, m, lo, hi, _ = band(rs)
     k = len([r for r in rs if r.get("curve")])
     ax.fill_between(x, lo, hi, color=st["color"], alpha=0.15, lw=0)
-    ax.plot(x, m, **st, label=f"{L.describe(n)}, n = {k}")
+    ax.plot(x, m, **st, label=f"{P.describe(n)}, n = {k}")
     pk = stats(r.get("peak_stress_MPa") for r in rs)
     dp = stats(r.get("disp_at_peak_mm") for r in rs)
     if pk["n"] and dp["n"]:
@@ -381,12 +381,9 @@ def overview_figure(plt, summ):
     the ductility (mean, whiskers min–max); hatched and ≥ where a seed's value is a lower bound."""
     urm = next(s for s in summ if s["variant"] == "urm")
     runs = [s for s in summ if s["variant"] != "urm"]
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.5, 0.32 * len(runs) + 1.8), sharey=True)
-    ys = list(range(len(runs)))[::-1]
-    label = dict(va="center", fontsize=7, textcoords="offset points", zorder=4,
-                 bbox=dict(facecolor="white", edgecolor="none", pad=0.5))
+    fig, a1, a2, ys, label = P.overview_axes(plt, len(runs))
     for y, s in zip(ys, runs):
-        col = L._style(s["variant"])["color"]
+        col = P.run_style(s["variant"])["color"]
         for ax, st, lb, fmt in ((a1, s[GAIN], s[GAIN]["lower_bound"], "+.1f"),
                                 (a2, s["ductility"], s["ductility"]["lower_bound"], ".2f")):
             if not st["n"]:
@@ -402,7 +399,7 @@ def overview_figure(plt, summ):
         if vals:
             a1.plot(vals, [y] * len(vals), "o", ms=2.5, color="k", zorder=4)
     a1.axvline(0.0, color="k", lw=0.8)
-    a1.set_yticks(ys, [f"{L.describe(s['variant'])}, n = {s[GAIN]['n']}" for s in runs], fontsize=7)
+    a1.set_yticks(ys, [f"{P.describe(s['variant'])}, n = {s[GAIN]['n']}" for s in runs], fontsize=7)
     pk = urm["peak_stress_MPa"]
     a1.set_xlabel(f"peak stress over urm on the same seed, % (urm {fmt_stat(pk, '.3f')} MPa)", fontsize=8)
     du = urm["ductility"]
@@ -413,11 +410,7 @@ def overview_figure(plt, summ):
         a2.set_xlabel(f"ductility δ80/δpeak (dashed, grey: urm mean {du['mean']:.2f}, min–max)", fontsize=8)
     else:
         a2.set_xlabel("ductility δ80/δpeak")
-    for a in (a1, a2):
-        a.grid(axis="x", alpha=0.3)
-        lo, hi = a.get_xlim()
-        pad = 0.2 * (hi - lo)
-        a.set_xlim(lo - pad if lo < 0 else lo, hi + pad)
+    P.pad_overview((a1, a2), 0.2)
     fig.suptitle("Every variant against the unreinforced wall over the seeds: bar = mean, whisker = min–max, "
                  "dots = seeds\n(hatched, ≥: some seed's value is a lower bound)", fontsize=9)
     return fig
@@ -426,63 +419,37 @@ def overview_figure(plt, summ):
 def plot_all(out, rows, summ, dpi=110, per_run=True):
     """compare_<group>_seeds.png, overview_seeds.png and (per_run) the lowest seed's per-run
     pictures; returns the paths written."""
-    plt = L._pyplot()
-    pdir = os.path.join(out, "plots")
-    os.makedirs(pdir, exist_ok=True)
+    plt = P.pyplot()
+    pics = P.Pictures(out, dpi)
     by = {v: [r for r in rs if r.get("curve")] for v, rs in by_variant(rows).items()}
     by = {v: rs for v, rs in by.items() if rs}
-    written = []
-
-    def save(fig, name):
-        fig.tight_layout()
-        path = os.path.join(pdir, name)
-        save_figure(fig, path, dpi)
-        written.append(path)
-
-    for key, title, panels in L.GROUPS:
-        present = [(t, [n for n in ns if n in by]) for t, ns in panels]
-        present = [(t, ns) for t, ns in present if len([n for n in ns if n != "urm"]) > 0]
-        if not present:
-            continue
-        fig, axes = plt.subplots(1, len(present), figsize=(max(6.4, 5.2 * len(present)), 4.8), sharey=True,
-                                 squeeze=False)
-        top = 0.0
-        for ax, (sub, ns) in zip(axes[0], present):
-            for n in ns:
-                top = max(top, _mean_curve(ax, by[n], n))
-            ax.set_title(sub)
-            ax.set_xlabel("top-platen displacement δ_v (mm)")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7, loc="lower right")
-            ax.set_xlim(left=0)
-        axes[0][0].set_ylim(0, 1.08 * top)
-        axes[0][0].set_ylabel("vertical stress σ_v (MPa)")
-        fig.suptitle(f"{title}\nmean over the seeds, band: min–max, to the end of the shortest curve;\n"
-                     "dots: mean peak with ± sd of peak and δ at peak", fontsize=9)
-        save(fig, f"compare_{key}_seeds.png")
+    for key, fig in P.compare_groups(plt, by, lambda ax, n: _mean_curve(ax, by[n], n),
+                                     "mean over the seeds, band: min–max, to the end of the shortest curve;\n"
+                                     "dots: mean peak with ± sd of peak and δ at peak", 9):
+        pics.save(fig, f"compare_{key}_seeds.png")
 
     sm = {s["variant"]: s for s in summ}
     if "urm" in sm and len(sm) > 1 and sm["urm"]["peak_stress_MPa"]["n"]:
         for s in summ:
             s["_gains"] = [r["increase_over_urm_pct"] for r in rows
                            if r["variant"] == s["variant"] and r.get("increase_over_urm_pct") is not None]
-        save(overview_figure(plt, summ), "overview_seeds.png")
+        pics.save(overview_figure(plt, summ), "overview_seeds.png")
 
     if per_run and rows:
         low = min(r["seed"] for r in rows)
-        written += L.plot_all(out, [r for r in rows if r["seed"] == low], dpi, study_plots=False)
-    return written
+        pics.written += P.plot_all(out, [r for r in rows if r["seed"] == low], dpi, study_plots=False)
+    return pics.written
 
 
 # ----------------------------------------------------------------------------- report
 
 def report(out, rows, summ, quick, link_base=None):
     """Markdown block for README's Results of a seeded study."""
-    rel = os.path.relpath(out, link_base or L.ROOT)
+    rel = os.path.relpath(out, link_base or C.ROOT)
     seeds = sorted({r["seed"] for r in rows})
     lines = [f"Study folder `{rel}`{' (quick variant, cases/walls/quick.toml)' if quick else ''}, "
              f"layouts as a random input: seeds {seeds_text(seeds)} (run.seed, n = {len(seeds)}); "
-             f"{L.builds_line(rows)}{L.overrides_line(rows)}; {len(rows)} runs of {len(summ)} variants, "
+             f"{T.builds_line(rows)}{T.overrides_line(rows)}; {len(rows)} runs of {len(summ)} variants, "
              f"{sum(1 for r in rows if r['status'] == 'completed')} completed.", ""]
     lines.append(markdown_table(summ, REPORT_KEYS))
     lines.append(f"All columns: `{rel}/summary_stats.md`, `{rel}/summary_stats.csv`; per seed: "
@@ -500,5 +467,5 @@ def report(out, rows, summ, quick, link_base=None):
                          + f". Per run of seed {seeds[0]}, in `{rel}/plots/`: `cracks_NAME-s{seeds[0]}.png`, "
                            f"`bars_…`, `damage_…`.")
             lines.append("")
-    lines.append(L.machines_line(out, rows))
+    lines.append(T.machines_line(out, rows))
     return "\n".join(lines) + "\n"

@@ -1,6 +1,7 @@
 // pm2d command line (docs/cases.md §3):
 //   pm2d run CASE.toml [--out DIR] [--threads N] [--set key=value]... [--overwrite]
 //   pm2d info CASE.toml [--set key=value]...
+//   pm2d resolve CASE.toml [--set key=value]...   (the merged case as TOML: case.resolved.toml)
 //   pm2d generate CASE.toml --out DIR [--set key=value]...
 //   pm2d resume DIR [--threads N] [--quiet]
 //   pm2d inspect-checkpoint FILE
@@ -63,6 +64,11 @@ int main(int argc, char** argv) {
   info->add_option("--set", sets, "override a case key");
   info->add_flag("--force", force, "assemble even when the size estimate exceeds this machine's memory");
 
+  auto* resolve = app.add_subcommand("resolve", "print the merged case (base chain, --set overrides, defaults) as "
+                                                "TOML: the text of a run's case.resolved.toml");
+  resolve->add_option("case", case_path, "case file (TOML)")->required();
+  resolve->add_option("--set", sets, "override a case key");
+
   auto* keys = app.add_subcommand("keys", "print the case-key reference (markdown, docs/keys.md)");
   auto* gen = app.add_subcommand("generate", "build the assembly only (VTK + stats)");
   gen->add_option("case", case_path, "case file (TOML)")->required();
@@ -95,6 +101,7 @@ int main(int argc, char** argv) {
       return resume_case(resume_dir, opt);
     }
     Case cs = load_case(case_path, sets);
+    if (*resolve) return (std::cout << resolved_toml(cs)).flush() ? kExitCompleted : kExitBadInput;
     RunOptions opt;
     if (out_dir.empty()) {
       // The default folder out/<run.name> must stay inside out/: a name is one plain path

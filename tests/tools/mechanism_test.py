@@ -16,8 +16,6 @@ The blocky layout of pm2d ≤ 0.1 (`mechanism_test.py PM2D blocky`) fails 1 and 
 wall at 90 % of the peak lateral/vertical is 0.13, and L3-SB reaches only 1.23 × URM (its
 cap fraction at the peak, 0.007, fails 2 as well).
 """
-import csv
-import json
 import math
 import os
 import subprocess
@@ -28,6 +26,8 @@ root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 pm2d = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build", "pm2d")
 layout = sys.argv[2] if len(sys.argv) > 2 else "rubble"
 work = tempfile.mkdtemp(prefix="pm2d-mech-test-")
+sys.path.insert(0, os.path.join(root, "tools"))
+import pm2d_outputs as O  # noqa: E402  (pm2d's outputs read as every tool reads them)
 failures, passed = [], []
 
 
@@ -49,12 +49,6 @@ def quick_overrides():
     return args
 
 
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]}
-
-
 common = quick_overrides() + ["--set", f'specimen.layout="{layout}"', "--set", "output.vtk=false",
                               "--threads", "1"]
 runs = {
@@ -70,9 +64,9 @@ if failures:
     print(f"{len(passed)} passed, {len(failures)} failed")
     sys.exit(1)
 
-urm = read_csv(os.path.join(work, "urm", "curve.csv"))
-mech = read_csv(os.path.join(work, "urm", "mechanism.csv"))
-summary = json.load(open(os.path.join(work, "urm", "summary.json")))
+urm = O.read_curve(os.path.join(work, "urm"))
+mech = O.read_mechanism(os.path.join(work, "urm"))
+summary = O.read_summary(os.path.join(work, "urm"), strict=True)
 s, d, lat = urm["stress_MPa"], urm["disp_mm"], urm["lateral_strain"]
 ip = max(range(len(s)), key=lambda i: s[i])
 H_mm = 1200.0
@@ -85,7 +79,7 @@ cap = mech["cap_fraction"][ip]
 check(cap < 0.005, f"urm's peak is not cap-governed: cap fraction at the peak = {cap:.4f} < 0.005")
 check(math.isclose(summary["mechanism"]["cap_fraction"], cap, rel_tol=0, abs_tol=1e-12),
       "summary.json's mechanism.cap_fraction is the peak row's")
-l3 = read_csv(os.path.join(work, "l3-sb", "curve.csv"))
+l3 = O.read_curve(os.path.join(work, "l3-sb"))
 gain = max(l3["stress_MPa"]) / s[ip]
 check(gain >= 1.3, f"l3-sb reaches {gain:.2f} × urm's peak within 4.5 mm (≥ 1.3)")
 

@@ -27,8 +27,6 @@ Runs urm and l2-sb of the quick matrix, each limited to a few thousand steps, an
     tables are unchanged by the seeded calls; bad --seeds are usage errors.
 Exit code = verdict.
 """
-import csv
-import json
 import math
 import os
 import re
@@ -42,6 +40,8 @@ import time
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 pm2d = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build", "pm2d"))
 tool = os.path.join(root, "tools", "study")
+sys.path.insert(0, os.path.join(root, "tools"))
+import pm2d_outputs as O  # noqa: E402  (pm2d's outputs read as every tool reads them)
 py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 STEPS = 3000          # per run (quick wall: rows every 500 steps)
 work = tempfile.mkdtemp(prefix="pm2d-study-test-")
@@ -67,13 +67,7 @@ def study(*args, timeout=600):
 
 
 def jload(p):
-    with open(p) as f:
-        return json.load(f)
-
-
-def rows_of(p):
-    with open(p, newline="") as f:
-        return list(csv.DictReader(f))
+    return O.read_json(p, strict=True)
 
 
 def num(x):
@@ -129,7 +123,7 @@ check(S["l2-sb"]["bar_links"] > 0 and S["urm"]["bar_links"] == 0, "bars only in 
 check(S["urm"]["particles"] == S["l2-sb"]["particles"], "urm and l2-sb share the assembly (same particles)")
 
 # summary.csv / summary.md against summary.json, curve.csv, bars.csv
-table = rows_of(os.path.join(A, "summary.csv"))
+table = O.read_rows(os.path.join(A, "summary.csv"))
 check([t["name"] for t in table] == ["urm", "l2-sb"], "summary.csv: one row per run, matrix order")
 expected_cols = ["name", "status", "layout", "bond", "plates", "d_mm", "peak_stress_MPa", "peak_is_lower_bound",
                  "increase_over_urm_pct",
@@ -150,17 +144,16 @@ for t in table:
     check(int(t["steps"]) == s["steps"], f"{n}: steps")
     inc = 100.0 * (s["peak_stress_MPa"] / S["urm"]["peak_stress_MPa"] - 1.0)
     check(close(num(t["increase_over_urm_pct"]), inc, 1e-9), f"{n}: increase over urm {t['increase_over_urm_pct']} = {inc}")
-    cur = rows_of(os.path.join(A, n, "curve.csv"))
-    check(int(cur[-1]["step"]) == STEPS, f"{n}: curve.csv ends at step {STEPS}")
-    disp = [num(c["disp_mm"]) for c in cur]
-    ip = min(range(len(cur)), key=lambda i: abs(disp[i] - s["disp_at_peak_mm"]))
-    cracks = lambda c: int(num(c["cracks_tensile"]) + num(c["cracks_shear"]))  # noqa: E731
-    check(int(t["cracks_at_peak"]) == cracks(cur[ip]) and int(t["cracks_at_end"]) == cracks(cur[-1]),
+    cur = O.read_curve(os.path.join(A, n))
+    check(int(cur["step"][-1]) == STEPS, f"{n}: curve.csv ends at step {STEPS}")
+    disp, stress = cur["disp_mm"], cur["stress_MPa"]
+    ip = min(range(len(disp)), key=lambda i: abs(disp[i] - s["disp_at_peak_mm"]))
+    cracks = lambda i: int(cur["cracks_tensile"][i] + cur["cracks_shear"][i])  # noqa: E731
+    check(int(t["cracks_at_peak"]) == cracks(ip) and int(t["cracks_at_end"]) == cracks(-1),
           f"{n}: crack counts at peak / end from curve.csv ({t['cracks_at_peak']}, {t['cracks_at_end']})")
-    check(int(t["cracked_in_compression_at_end"]) == int(num(cur[-1]["cracked_in_compression"])),
+    check(int(t["cracked_in_compression_at_end"]) == int(cur["cracked_in_compression"][-1]),
           f"{n}: cracked in compression at the end")
     check(close(num(t["final_disp_mm"]), s.get("final_disp_mm", disp[-1])), f"{n}: final displacement")
-    stress = [num(c["stress_MPa"]) for c in cur]
     k = max(range(len(stress)), key=lambda i: stress[i])
     d80 = None
     for i in range(k + 1, len(stress)):
@@ -169,7 +162,7 @@ for t in table:
             d80 = disp[i - 1] + (a - 0.8 * stress[k]) / (a - b) * (disp[i] - disp[i - 1])
             break
     at_peak = stress[-1] >= 0.98 * stress[k]
-    ke = [num(c["kinetic_strain_ratio"]) for c in cur[:ip + 1] if num(c["stress_MPa"]) >= 0.1 * stress[ip]]
+    ke = [cur["kinetic_strain_ratio"][i] for i in range(ip + 1) if stress[i] >= 0.1 * stress[ip]]
     check(close(num(t["max_ke_ratio_pre_peak"]), max(ke)),
           f"{n}: max kinetic/strain before the peak {t['max_ke_ratio_pre_peak']} = curve.csv {max(ke)}")
     check(t["peak_is_lower_bound"] == ("true" if at_peak else "false"),
@@ -185,9 +178,9 @@ for t in table:
     else:
         check((t["layout"], t["bond"], t["plates"], num(t["d_mm"])) == ("L2", "strong", "yes", 12.0),
               f"l2-sb: layout {t['layout']}, bond {t['bond']}, plates {t['plates']}, d {t['d_mm']}")
-        bars = rows_of(os.path.join(A, n, "bars.csv"))
+        bars = O.read_bars(os.path.join(A, n)) or {}
         for lev, h in ((1, 0.30), (2, 0.90)):
-            st = [num(b["axial_stress_MPa"]) for b in bars if int(b["level"]) == lev]
+            st = bars.get(lev, (None, [], []))[2]
             m = max(st, key=abs) if st else None
             check(st and close(num(t[f"bar_level{lev}_max_abs_stress_MPa"]), m)
                   and close(num(t[f"bar_level{lev}_height_m"]), h),
@@ -228,12 +221,8 @@ p = subprocess.Popen(full, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, tex
 
 
 def last_step(n):
-    try:
-        with open(os.path.join(B, n, "curve.csv")) as f:
-            last = f.read().splitlines()[-1].split(",")[0]
-        return int(last) if last.isdigit() else 0
-    except (OSError, IndexError):
-        return 0
+    row = O.last_curve_row(os.path.join(B, n))
+    return int(row["step"]) if row else 0
 
 
 t0 = time.time()
@@ -319,26 +308,27 @@ check(r.returncode == 0 and "the case changed" in r.stdout and sc.get("steps") =
 # the case text follows the values of the case chain, not its comments or layout: on a copy
 # of cases/walls, a comment added to urm.toml (the base of every run) keeps l3-sb's case text,
 # a changed value in urm.toml changes it
-sys.path.insert(0, os.path.join(root, "tools"))
-import study_lib  # noqa: E402
-e_dyn = study_lib.cell(dict(E_initial_GPa=0.3186, fit_points=60, max_ke_ratio_pre_peak=2 * study_lib.KE_DYNAMIC),
-                       "E_initial_GPa", md=True)
-e_qs = study_lib.cell(dict(E_initial_GPa=0.3416, fit_points=60, max_ke_ratio_pre_peak=0.5 * study_lib.KE_DYNAMIC),
-                      "E_initial_GPa", md=True)
+import study_analysis  # noqa: E402
+import study_cases  # noqa: E402
+import study_tables  # noqa: E402
+e_dyn = study_tables.cell(dict(E_initial_GPa=0.3186, fit_points=60, max_ke_ratio_pre_peak=2 * study_analysis.KE_DYNAMIC),
+                          "E_initial_GPa", md=True)
+e_qs = study_tables.cell(dict(E_initial_GPa=0.3416, fit_points=60, max_ke_ratio_pre_peak=0.5 * study_analysis.KE_DYNAMIC),
+                         "E_initial_GPa", md=True)
 check(e_dyn == "0.3186 (dynamic)" and e_qs == "0.3416", f"E marked dynamic above KE_DYNAMIC only ({e_dyn!r}, {e_qs!r})")
 walls = os.path.join(work, "walls")
-shutil.copytree(study_lib.WALLS, walls)
-study_lib.WALLS, study_lib.QUICK = walls, os.path.join(walls, "quick.toml")
-t0 = study_lib.case_text("l3-sb", False, None)
+shutil.copytree(study_cases.WALLS, walls)
+study_cases.WALLS, study_cases.QUICK = walls, os.path.join(walls, "quick.toml")
+t0 = study_cases.case_text("l3-sb", False, None, pm2d=pm2d)
 with open(os.path.join(walls, "urm.toml"), "a") as f:
     f.write("\n# a note added by a user\n\n")
-t1 = study_lib.case_text("l3-sb", False, None)
+t1 = study_cases.case_text("l3-sb", False, None, pm2d=pm2d)
 with open(os.path.join(walls, "urm.toml")) as f:
     u = f.read()
 check("\nrate = 5e-9" in u, "urm.toml sets loading.rate = 5e-9 (the line the next check edits)")
 with open(os.path.join(walls, "urm.toml"), "w") as f:
     f.write(u.replace("\nrate = 5e-9", "\nrate = 4e-9"))
-t2 = study_lib.case_text("l3-sb", False, None)
+t2 = study_cases.case_text("l3-sb", False, None, pm2d=pm2d)
 check(t1 == t0 and t2 != t0 and t2.splitlines()[1] != t0.splitlines()[1],
       "case text: a comment in the base urm.toml keeps it, a changed value changes its digest")
 
@@ -492,7 +482,7 @@ check(SS["urm", 1]["state_hash"] == S["urm"]["state_hash"]
       "seed 1 (urm.toml's own run.seed): urm-s1 is the unseeded urm run (state hash, curve.csv)")
 
 # per-seed table against the runs' summaries, paired gains computed here
-seed_rows = rows_of(os.path.join(G, "summary_seeds.csv"))
+seed_rows = O.read_rows(os.path.join(G, "summary_seeds.csv"))
 check([(t["variant"], int(t["seed"])) for t in seed_rows] == [(n, k) for n in ("urm", "l2-sb") for k in SEEDS],
       "summary_seeds.csv: one row per (variant, seed), matrix order then seed")
 gain = {k: 100.0 * (SS["l2-sb", k]["peak_stress_MPa"] / SS["urm", k]["peak_stress_MPa"] - 1.0) for k in SEEDS}
@@ -501,7 +491,7 @@ for t in seed_rows:
     s = SS[n, k]
     check(t["run"] == f"{n}-s{k}" and close(num(t["peak_stress_MPa"]), s["peak_stress_MPa"])
           and close(num(t["disp_at_peak_mm"]), s["disp_at_peak_mm"]) and t["state_hash"] == s["state_hash"]
-          and int(t["particles"]) == sum(s["particles"].values()),
+          and int(t["particles"]) == O.particle_count(s),
           f"summary_seeds.csv {n} seed {k}: peak, δ at peak, state hash, particles = its summary.json")
     if n == "l2-sb":
         check(close(num(t["increase_over_urm_pct"]), gain[k], 1e-9),
@@ -513,7 +503,7 @@ for t in seed_rows:
               f"summary_seeds.csv urm seed {k}: empty cells where there are no bars")
 
 # statistics over the seeds against numpy on the per-seed values
-stat_rows = {t["variant"]: t for t in rows_of(os.path.join(G, "summary_stats.csv"))}
+stat_rows = {t["variant"]: t for t in O.read_rows(os.path.join(G, "summary_stats.csv"))}
 check(list(stat_rows) == ["urm", "l2-sb"] and all(stat_rows[n]["n"] == "3" and stat_rows[n]["seeds"] == "1 2 3"
                                                      for n in stat_rows), "summary_stats.csv: urm and l2-sb, n = 3")
 for n in stat_rows:
@@ -579,7 +569,7 @@ r = study("--seeds", "3-4", *[x if x != "urm,l2-sb" else "urm" for x in seeded],
 check(r.returncode == 0 and "urm-s3: skip (completed" in r.stdout and "urm-s4: run" in r.stdout
       and "l2-sb-s3" not in r.stdout and jload(os.path.join(G, "urm-s4", "summary.json"))["status"] == "completed",
       "--seeds 3-4 --only urm: seed 3 skipped, seed 4 run")
-st = {t["variant"]: t for t in rows_of(os.path.join(G, "summary_stats.csv"))}
+st = {t["variant"]: t for t in O.read_rows(os.path.join(G, "summary_stats.csv"))}
 check(st["urm"]["n"] == "4" and st["l2-sb"]["n"] == "3" and st["l2-sb"]["gain_over_urm_pct_n"] == "3"
       and close(num(st["l2-sb"]["gain_over_urm_pct_mean"]), g.mean(), 1e-9),
       "the tables take every seeded run in the folder (urm n 4); the gain pairs the seeds both have")
@@ -590,10 +580,10 @@ check(r.returncode == 0 and "seeds 1–4" in r.stdout and "| l2-sb | 3 |" in r.s
 r = study("--report", "--quick", "--seeds", "1-2", "--out", G)
 check(r.returncode == 0 and "| urm | 2 |" in r.stdout and "seeds 1–2" in r.stdout, "--report --seeds 1-2: those seeds only")
 # the unseeded path: its case text has no seed, its folder and tables untouched by the seeded calls
-study_lib.WALLS, study_lib.QUICK = os.path.join(root, "cases", "walls"), os.path.join(root, "cases", "walls", "quick.toml")
-u = study_lib.case_text("urm", True, STEPS)
+study_cases.WALLS, study_cases.QUICK = os.path.join(root, "cases", "walls"), os.path.join(root, "cases", "walls", "quick.toml")
+u = study_cases.case_text("urm", True, STEPS, pm2d=pm2d)
 check("run.seed" not in u and "--seeds" not in u and u == open(os.path.join(A, "cases", "urm.toml")).read()
-      and study_lib.case_text("urm-s2", True, STEPS) != u,
+      and study_cases.case_text("urm-s2", True, STEPS, pm2d=pm2d) != u,
       "unseeded case text unchanged (no run.seed), a seeded one differs")
 check(open(os.path.join(A, "summary.csv")).read() == a_csv and not os.path.exists(os.path.join(A, "summary_stats.csv")),
       "unseeded study folder: summary.csv unchanged, no seed tables")

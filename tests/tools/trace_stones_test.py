@@ -23,7 +23,6 @@ written here with zlib), checks:
     naming the file.
 Exit code = verdict.
 """
-import json
 import os
 import re
 import struct
@@ -37,6 +36,8 @@ import numpy as np
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 pm2d = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(root, "build", "pm2d")
 tool = os.path.join(root, "tools", "trace-stones")
+sys.path.insert(0, os.path.join(root, "tools"))
+import pm2d_outputs as O  # noqa: E402  (pm2d's outputs read as every tool reads them)
 py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 work = tempfile.mkdtemp(prefix="pm2d-trace-stones-test-")
 W, H, PX = 0.20, 0.30, 0.001          # 200 × 300 px
@@ -192,9 +193,8 @@ if os.path.exists(out1):
         check(p.returncode == 0, f"pm2d generate accepts the stones file (exit {p.returncode}: "
                                  f"{(p.stderr or p.stdout).strip()[-400:]})")
         summary = os.path.join(work, "gen", "summary.json")
-        if p.returncode == 0 and os.path.exists(summary):
-            with open(summary) as f:
-                js = json.load(f)
+        js = O.read_summary(os.path.join(work, "gen")) if p.returncode == 0 else None
+        if js is not None:
             check(js.get("stones") == 4, f"pm2d generate: 4 stones (summary.json: {js.get('stones')})")
             want = sum(area(r[:-1]) for _, r in stones.values()) / (W * H)
             check(abs(js.get("stone_area_fraction", -1) - want) < 1e-9,
