@@ -4,14 +4,10 @@
 #pragma once
 #include <vector>
 
+#include "io/run_state.hpp"
 #include "solver/solver.hpp"
 
 namespace pm2d {
-
-struct CurvePoint {
-  Monitor m;
-  double lateral_strain = 0;  ///< (ū_right − ū_left) / W, expansion positive
-};
 
 class CurveRecorder {
  public:

@@ -11,13 +11,6 @@ namespace pm2d {
 
 class MechanismOutput;  // driver/mechanism.hpp: mechanism.csv
 
-/// Where the outputs of a run stand (checkpointed, so that a resumed run continues them).
-struct OutputCursors {
-  std::uint64_t curve_rows = 0;          ///< data rows of curve.csv
-  std::int64_t vtk_frames = 0;           ///< frames written to each VTK series
-  std::uint64_t vtk_last_step = ~0ull;   ///< step of the last frame (~0: none)
-};
-
 class RunOutputs {
  public:
   RunOutputs(std::string dir, const World& w);

@@ -34,10 +34,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "driver/measure.hpp"
-#include "driver/outputs.hpp"
+#include "io/run_state.hpp"
 #include "scene/world.hpp"
-#include "solver/control_state.hpp"
 
 namespace pm2d {
 
@@ -46,17 +44,6 @@ constexpr std::uint32_t kCheckpointFormatVersion = 1;
 /// A checkpoint the reader rejects; the message says what is wrong with which file.
 struct CheckpointError : InputError {
   using InputError::InputError;
-};
-
-/// Everything of a run besides the World.
-struct RunState {
-  /// The Solver's control state (src/solver/control_state.hpp). After reading a checkpoint
-  /// without the "stop" section, qs_peak_stress < 0: the resume takes the peak as quasi-static.
-  ControlState solver;
-  std::vector<CurvePoint> curve;  ///< the CurveRecorder's points = the rows of curve.csv
-  OutputCursors out;
-  double wall_seconds = 0, step_seconds = 0;  ///< accumulated over all sessions
-  bool completed = false;  ///< written at the end of a completed run: nothing to resume
 };
 
 /// Serialises a checkpoint into bytes (the whole file).
