@@ -22,7 +22,6 @@ macro(pm2d_require pkg debian)
 endmacro()
 
 pm2d_require(OpenMP libgomp1)
-pm2d_require(Eigen3 libeigen3-dev)
 pm2d_require(fmt libfmt-dev)
 pm2d_require(toml11 libtoml11-dev)
 pm2d_require(CLI11 libcli11-dev)
@@ -61,8 +60,7 @@ add_custom_target(pm2d_build_info
 add_library(pm2d_core STATIC ${PM2D_SOURCES} ${PM2D_BUILD_INFO} $<TARGET_OBJECTS:pm2d_cgal>)
 add_dependencies(pm2d_core pm2d_build_info)
 target_include_directories(pm2d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pm2d_core PUBLIC pm2d_kernels OpenMP::OpenMP_CXX fmt::fmt toml11::toml11
-                      Eigen3::Eigen ZLIB::ZLIB)
+target_link_libraries(pm2d_core PUBLIC pm2d_kernels OpenMP::OpenMP_CXX fmt::fmt toml11::toml11 ZLIB::ZLIB)
 target_link_libraries(pm2d_core PRIVATE gmp mpfr)
 target_compile_definitions(pm2d_core PUBLIC PM2D_VERSION="${PROJECT_VERSION}"
                            PM2D_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

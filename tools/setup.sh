@@ -5,7 +5,7 @@
 set -euo pipefail
 PM2D_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 PM2D_BUILD=${PM2D_BUILD:-$PM2D_ROOT/build}
-PM2D_PACKAGES=(g++ cmake make libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev libfmt-dev
+PM2D_PACKAGES=(g++ cmake make libcgal-dev libgmp-dev libmpfr-dev libboost-dev libfmt-dev
                libtoml11-dev libcli11-dev zlib1g-dev libgtest-dev libbenchmark-dev python3
                python3-matplotlib python3-numpy parallel)
 
