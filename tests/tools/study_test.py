@@ -293,6 +293,9 @@ text = open(script).read() if os.path.exists(script) else ""
 check("#SBATCH --array=0-2" in text and "NAMES=(urm l2-sb l3-wb-np)" in text, "--slurm: 3 array tasks, names")
 check("--run-one" in text and "--quick" in text and pm2d in text and "--max-steps 1000" in text
       and "SLURM_CPUS_PER_TASK" in text and "#SBATCH --requeue" in text, "--slurm: the unit command, threads, requeue")
+check("#SBATCH --time=04:00:00" in text, "--slurm: a time limit by default (a task without one gets the partition's)")
+r_bad = study("--slurm", "--quick", "--only", "urm", "--time", "four hours", "--out", C)
+check(r_bad.returncode != 0 and "--time" in (r_bad.stdout + r_bad.stderr), "--slurm --time: a bad time is refused, naming the option")
 check(subprocess.run(["bash", "-n", script]).returncode == 0, "--slurm: bash -n accepts the script")
 env = dict(os.environ, SLURM_ARRAY_TASK_ID="1", SLURM_CPUS_PER_TASK="1")
 env.pop("SLURM_ARRAY_JOB_ID", None)
