@@ -35,6 +35,18 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()
 
+# Fuzzing (tests/fuzz/, bench/fuzz): with clang, every target is instrumented for libFuzzer's
+# coverage and AddressSanitizer, and the fuzz targets are libFuzzer binaries. Off: the fuzz
+# targets are built with a standalone driver and run briefly in ctest.
+option(PM2D_FUZZ "Build the fuzz targets for libFuzzer (clang only)" OFF)
+if(PM2D_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "pm2d: PM2D_FUZZ=ON needs clang: CC=clang CXX=clang++ cmake -DPM2D_FUZZ=ON ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address)
+endif()
+
 # Header-only physics (std only).
 add_library(pm2d_kernels INTERFACE)
 target_include_directories(pm2d_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -40,3 +40,30 @@ set_tests_properties(tools.mechanism_test PROPERTIES LABELS tools TIMEOUT 900)
 add_test(NAME tools.docs_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs_test.py $<TARGET_FILE:pm2d>)
 set_tests_properties(tools.docs_test PROPERTIES LABELS tools TIMEOUT 300)
+
+# Fuzz targets (tests/fuzz/fuzz.hpp): the case-file parser, the checkpoint decoder and the stones-file
+# reader. With clang
+# and -DPM2D_FUZZ=ON they are libFuzzer binaries (-fsanitize=fuzzer,address; bench/fuzz runs them
+# for long); otherwise each is linked with the standalone driver and runs its seeds plus a fixed
+# number of deterministic mutations of them as a ctest (label fuzz, seconds).
+foreach(target case_file checkpoint stones_file)
+  set(fuzz_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${target}.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_common.cpp)
+  if(PM2D_FUZZ)
+    add_executable(fuzz_${target} ${fuzz_sources})
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address)
+  else()
+    add_executable(fuzz_${target} ${fuzz_sources} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_driver.cpp)
+  endif()
+  target_link_libraries(fuzz_${target} PRIVATE pm2d_core)
+  target_include_directories(fuzz_${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  target_compile_definitions(fuzz_${target} PRIVATE PM2D_CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
+                             PM2D_BINARY="$<TARGET_FILE:pm2d>")
+  add_dependencies(fuzz_${target} pm2d)
+endforeach()
+if(NOT PM2D_FUZZ)
+  add_test(NAME fuzz.case_file COMMAND fuzz_case_file --iterations 2000)
+  add_test(NAME fuzz.checkpoint COMMAND fuzz_checkpoint --iterations 1500)
+  add_test(NAME fuzz.stones_file COMMAND fuzz_stones_file --iterations 20000)
+  set_tests_properties(fuzz.case_file fuzz.checkpoint fuzz.stones_file PROPERTIES LABELS fuzz TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=1")
+endif()

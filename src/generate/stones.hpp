@@ -1,6 +1,7 @@
 // Polygon geometry for the stones (implemented with CGAL in stones_cgal.cpp, the only file of
 // the stone code that may include CGAL; see CMakeLists.txt) plus small std-only helpers.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "core/types.hpp"
@@ -27,6 +28,10 @@ bool is_simple(const std::vector<V2>& p);
 /// Area of the intersection of the interiors of two simple polygons (any orientation);
 /// exact construction, so touching polygons give exactly 0.
 double overlap_area(const std::vector<V2>& a, const std::vector<V2>& b);
+
+/// Stone K (0-based, in file order) of the stones file PATH, for messages: "stone 7 (lines
+/// 30–34)" (its id and line range); implemented with the reader in stone_file.cpp.
+std::string file_stone_label(const std::string& path, std::size_t k);
 
 // ---- std-only helpers (inline) ----
 

@@ -111,7 +111,9 @@ constexpr double kChamferMin = 0.10, kChamferMax = 0.42;  // chamfer / shorter a
 constexpr double kOutlineSpacing = 0.3;  // spacing of outline points / d̄
 constexpr double kRoughness = 1.0;       // inward jitter of outline points / λ ...
 constexpr double kAsperity = 0.025;      // ... plus this × d̄ (facets even at thin joints)
-constexpr double kMinStoneParticles = 4; // a stone smaller than this many πr_max² is dropped
+constexpr double kMinStoneParticles = 4; // a generated stone smaller than this many πr_max² is not
+                                         // drawn (its area is mortar; the joint scale makes up the
+                                         // fraction); a mean stone below it is an error (generate_stones)
 
 constexpr std::uint64_t kSaltStones = 0x53544f4e45530001ull;  // "STONES"
 constexpr std::uint64_t kSaltShapes = 0x5348415045530002ull;
@@ -638,6 +640,15 @@ std::vector<Stone> generate_stones(const Case& cs) {
   if (L.dbar < 4 * L.gmin)
     throw InputError(fmt::format("{}: specimen.stone_size_mean = {} m is below 4 minimum mortar joints "
                                  "(4 × {} m = 3 mean mortar diameters each)", where, L.dbar, L.gmin));
+  // Stones smaller than kMinStoneParticles stone particles are not drawn (fit_joint_scale): a
+  // mean stone below that would leave a wall of mortar with a few outsized stones, not the
+  // stones asked for. π d²/4 = 4 π r_max² at d = 4 r_max.
+  const double d_min = 2 * std::sqrt(kMinStoneParticles) * s.stone_radius_max;
+  if (L.dbar < d_min)
+    throw InputError(fmt::format("{}: specimen.stone_size_mean = {} m is too small for the stone particles: a stone "
+                                 "must hold about {:g} of them, so with specimen.stone_radius_max = {} m the mean stone "
+                                 "must be at least {:.4g} m across; give smaller stone particles or larger stones",
+                                 where, L.dbar, kMinStoneParticles, s.stone_radius_max, d_min));
   std::mt19937_64 g(mix(cs.run.seed, kSaltStones));
   std::vector<Proto> protos =
       s.layout == StoneLayout::Blocky ? blocky_protos(cs, L, where, g) : rubble_protos(cs, L, where, g);
@@ -649,12 +660,14 @@ WallParticles generate_wall_particles(const Case& cs) {
   const SpecimenSection& s = cs.specimen;
   WallParticles out;
   const auto t0 = clock::now();
+  std::string stones_path;  // the stones file as opened (relative to the case file's folder)
   if (s.stones_file.empty()) {
     out.stones = generate_stones(cs);
   } else {
     std::filesystem::path p(s.stones_file);
     if (p.is_relative() && !cs.source_file.empty()) p = std::filesystem::path(cs.source_file).parent_path() / p;
-    out.stones = read_stones_file(p.string(), s.width, s.height);
+    stones_path = p.string();
+    out.stones = read_stones_file(stones_path, s.width, s.height);
   }
   const auto t1 = clock::now();
   out.seconds_stones = std::chrono::duration<double>(t1 - t0).count();
@@ -686,6 +699,28 @@ WallParticles generate_wall_particles(const Case& cs) {
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  // A stone that no stone particle fits in (smaller than about one particle, or a sliver
+  // narrower than a particle) would be a void in the wall: the mortar is packed around it and
+  // nothing inside. [choice] That is an error, not a stone dropped with a warning: a traced
+  // stones file is data the user expects to see modelled whole (the stone area fraction of a
+  // traced wall is measured, not a target), so the stone is named by its id and lines and the
+  // user decides (remove or merge it, or use smaller particles). Generated stones below
+  // kMinStoneParticles particles are never drawn (fit_joint_scale), so this is their safety
+  // net only.
+  for (int i = 0; i < ns; ++i) {
+    if (discs[i + 1].size() > 0) continue;
+    const double a = regions[i + 1].area();
+    const std::string what =
+        s.stones_file.empty() ? fmt::format("{}: generated stone {}", cs.source_file.empty() ? "case" : cs.source_file, i + 1)
+                              : fmt::format("{}: {}", stones_path, stones::file_stone_label(stones_path, static_cast<std::size_t>(i)));
+    throw InputError(fmt::format(
+        "{}: no stone particle fits in it (area {:.3g} m²; specimen.stone_radius_min … stone_radius_max = {} … {} m, "
+        "one particle covers at least {:.3g} m²): it would be a void in the wall. {}",
+        what, a, s.stone_radius_min, s.stone_radius_max, kPi * s.stone_radius_min * s.stone_radius_min,
+        s.stones_file.empty() ? "Give smaller stone particles, larger stones (specimen.stone_size_mean) or another run.seed"
+                              : "Remove the stone from the file (or merge it with a neighbour), or give smaller stone "
+                                "particles (specimen.stone_radius_min / stone_radius_max)"));
+  }
 
   double area_stone = 0, filled_stone = 0;
   auto append = [&](const Discs& d, Material m, Index stone) {

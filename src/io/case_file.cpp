@@ -11,14 +11,18 @@
 // - `base = "other.toml"` (top level only) is loaded first, recursively, relative to the
 //   file that names it; cycles and chains deeper than 16 are errors.
 // - `[meta]` is informational (written into case.resolved.toml) and ignored on load.
-// - Cross-key checks (min <= max pairs) run after all files and overrides are applied and
-//   name where the offending value was set.
+// - Cross-key checks (min <= max pairs; the bars.* lists against each other and the specimen
+//   height) run after all files and overrides are applied and name where the offending value
+//   was set.
+// - Integer literals beyond 64 bits (toml11 clamps them silently) and float literals beyond
+//   the double range (toml11 reads ±DBL_MAX) are errors naming the key, not other numbers.
 #include "io/case_file.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -184,7 +188,8 @@ const std::vector<Desc>& keys() {
       PM2D_KEY(checkpoint.keep, between(1, 1000), "checkpoints kept"),
 
       // Steel connectors (docs/model.md §4). Cross-key checks (list lengths, levels inside the
-      // height) run when the frame module is built (src/frame/frame_module.cpp).
+      // height and a bar diameter apart, at most 1000 levels) run in the loader
+      // (Loader::validate_bars), before anything is assembled.
       PM2D_KEY(bars.levels, kPositive, "m from the base, bar level heights; empty: no bars"),
       PM2D_KEY(bars.per_level, between(1, 1000), "bars lumped per level (same length as bars.levels)"),
       PM2D_KEY(bars.diameter, kPositive, "m, bar diameter d"),
@@ -412,6 +417,48 @@ void check_finite_literal(const Where& w, std::string_view key, double x) {
                              std::numeric_limits<double>::max()));
 }
 
+/// The text of the literal V as written in its file (toml11 keeps the line and the column);
+/// empty when toml11 has no location for it.
+std::string literal_text(const toml::value& v) {
+  const toml::source_location loc = v.location();
+  const std::string& line = loc.line_str();
+  if (loc.column() == 0 || loc.column() - 1 >= line.size()) return {};
+  return line.substr(loc.column() - 1, loc.region());
+}
+
+/// toml11 reads a decimal, hex, octal or binary integer literal beyond the 64-bit range
+/// (`max_steps = 99999999999999999999`) as INT64_MAX / INT64_MIN without an error (its
+/// istream extraction clamps). Such a literal is refused here, naming the key, instead of
+/// running with a different number than the file says. The two extreme values themselves,
+/// written exactly, are still read: the literal is re-read with std::from_chars.
+void check_integer_literal(const Where& w, std::string_view key, const toml::value& v) {
+  if (!v.is_integer()) return;
+  const std::int64_t x = v.as_integer();
+  if (x != std::numeric_limits<std::int64_t>::max() && x != std::numeric_limits<std::int64_t>::min()) return;
+  std::string t = literal_text(v);
+  t.erase(std::remove(t.begin(), t.end(), '_'), t.end());
+  std::string digits = t;
+  bool neg = false;
+  if (!digits.empty() && (digits[0] == '+' || digits[0] == '-')) neg = digits[0] == '-', digits.erase(0, 1);
+  int base = 10;
+  if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'o' || digits[1] == 'b')) {
+    base = digits[1] == 'x' ? 16 : digits[1] == 'o' ? 8 : 2;
+    digits.erase(0, 2);
+  }
+  if (digits.empty()) return;
+  // Magnitude as unsigned 64 bits: INT64_MIN's magnitude (2^63) fits, one more does not.
+  std::uint64_t mag = 0;
+  const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), mag, base);
+  constexpr std::uint64_t kMaxMag = std::uint64_t{1} << 63;
+  const bool overflow =
+      r.ec == std::errc::result_out_of_range || (r.ec == std::errc() && (neg ? mag > kMaxMag : mag >= kMaxMag));
+  if (!overflow) return;
+  Where at = w;  // the literal's own line (an element of a multi-line array)
+  if (at.override_text.empty()) at.line = v.location().line();
+  fail(at, key, fmt::format("the integer {} overflows a 64-bit integer (beyond ±{}): not the number written", t,
+                            std::numeric_limits<std::int64_t>::max()));
+}
+
 /// A number from a TOML integer or float.
 bool as_number(const toml::value& v, double& out) {
   if (v.is_floating()) return out = v.as_floating(), true;
@@ -436,6 +483,7 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
   switch (k.type) {
     case KeyType::Double: {
       double x = 0;
+      check_integer_literal(w, k.key, v);
       if (!as_number(v, x)) wrong("a number");
       check_finite_literal(w, k.key, x);
       check_range(w, k, x, format_double(x));
@@ -445,6 +493,7 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
     case KeyType::Int:
     case KeyType::UInt64: {
       std::int64_t x = 0;
+      check_integer_literal(w, k.key, v);
       if (!as_int(v, x)) wrong("an integer");
       const double lo = k.type == KeyType::UInt64 ? std::max(k.lo, 0.0) : k.lo;
       KeyInfo kr = k;
@@ -479,6 +528,7 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
       std::vector<double> out;
       for (const toml::value& e : v.as_array()) {
         double x = 0;
+        check_integer_literal(w, k.key, e);
         if (!as_number(e, x))
           fail(w, k.key, fmt::format("expected an array of numbers, got an element {}", describe_toml(e)));
         check_finite_literal(w, k.key, x);
@@ -493,6 +543,7 @@ void assign(const Desc& d, const toml::value& v, const Where& w, Case& c) {
       std::vector<int> out;
       for (const toml::value& e : v.as_array()) {
         std::int64_t x = 0;
+        check_integer_literal(w, k.key, e);
         if (!as_int(e, x))
           fail(w, k.key, fmt::format("expected an array of integers, got an element {}", describe_toml(e)));
         check_range(w, k, static_cast<double>(x), fmt::format("{}", x));
@@ -525,18 +576,45 @@ std::string key_on_line(const std::string& text, unsigned line) {
 /// Deepest nesting of arrays and inline tables allowed in a case file. toml11 parses them
 /// recursively: a file of 100,000 '[' would overflow the stack. Case files nest 1–2 deep.
 constexpr int kMaxNesting = 32;
+/// Most elements of one array or inline table, and of all of them in a file. toml11 takes
+/// ≈ 20 µs an element even on separate lines; the longest list a case needs is bars.levels
+/// (at most 1000, Loader::validate_bars).
+constexpr std::size_t kMaxElements = 10000;
+constexpr std::size_t kMaxFileElements = 100000;
+/// toml11 scans the whole line of every value it reads (toml::detail::region::comments(), even
+/// with comments discarded), so a line of n elements and L bytes costs n × L: 100,000 levels on
+/// one line take minutes. Beyond this product (well under a second) a line is refused.
+constexpr double kMaxLineCost = 2e8;
 
-/// Throws InputError naming FILE and the line where arrays / inline tables nest deeper than
-/// kMaxNesting. A small scanner that skips comments and the four TOML string forms, so that
-/// brackets inside strings do not count.
-void check_nesting(const std::string& text, const std::string& file) {
+/// Throws InputError naming FILE, the line (and the key, when the line shows it) where arrays
+/// or inline tables nest deeper than kMaxNesting, one holds more than kMaxElements elements,
+/// the file more than kMaxFileElements, or a line more elements × bytes than kMaxLineCost:
+/// the inputs toml11 would crash on or take minutes over, refused before it sees them. A small
+/// scanner that skips comments and the four TOML string forms, so that brackets and commas
+/// inside strings do not count; elements are counted as the commas inside brackets.
+void check_structure(const std::string& text, const std::string& file) {
   int depth = 0;
-  unsigned line = 1;
+  unsigned line = 1, value_line = 1;
+  std::size_t line_start = 0, line_commas = 0, value_commas = 0, file_commas = 0;
   const std::size_t n = text.size();
+  auto where = [&](unsigned l) {
+    const std::string key = key_on_line(text, l);
+    return key.empty() ? fmt::format("{} line {}", file, l) : fmt::format("key '{}' in {} line {}", key, file, l);
+  };
+  auto end_line = [&](std::size_t at) {  // the line ending at byte AT is complete
+    const double cost = static_cast<double>(line_commas + 1) * static_cast<double>(at - line_start);
+    if (line_commas > 0 && cost > kMaxLineCost)
+      throw InputError(fmt::format("{}: {} elements on one line of {} bytes; the TOML reader's time grows with "
+                                   "their product: put the elements on lines of their own",
+                                   where(line), line_commas + 1, at - line_start));
+    ++line;
+    line_start = at + 1;
+    line_commas = 0;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const char c = text[i];
     if (c == '\n') {
-      ++line;
+      end_line(i);
     } else if (c == '#') {
       while (i + 1 < n && text[i + 1] != '\n') ++i;
     } else if (c == '"' || c == '\'') {
@@ -545,10 +623,10 @@ void check_nesting(const std::string& text, const std::string& file) {
       i += multi ? 3 : 1;
       for (; i < n; ++i) {
         if (text[i] == '\n') {
-          ++line;
+          end_line(i);
           if (!multi) break;  // unterminated: toml11 reports it
         } else if (escapes && text[i] == '\\') {
-          if (i + 1 < n && text[i + 1] == '\n') ++line;
+          if (i + 1 < n && text[i + 1] == '\n') end_line(i + 1);
           ++i;
         } else if (text[i] == c && (!multi || (i + 2 < n && text[i + 1] == c && text[i + 2] == c))) {
           if (multi) {
@@ -559,14 +637,26 @@ void check_nesting(const std::string& text, const std::string& file) {
         }
       }
     } else if (c == '[' || c == '{') {
+      if (depth == 0) value_line = line, value_commas = 0;
       if (++depth > kMaxNesting)
         throw InputError(fmt::format("{} line {}: arrays or inline tables nested deeper than {} levels; a case file "
                                      "needs at most 2",
                                      file, line, kMaxNesting));
     } else if (c == ']' || c == '}') {
       if (depth > 0) --depth;
+    } else if (c == ',' && depth > 0) {
+      ++line_commas;
+      if (++value_commas >= kMaxElements)
+        throw InputError(fmt::format("{}: an array or inline table of more than {} elements; no case key needs "
+                                     "more than 1000 (bars.levels)",
+                                     where(value_line), kMaxElements));
+      if (++file_commas >= kMaxFileElements)
+        throw InputError(fmt::format("{} line {}: more than {} array or inline-table elements in the file; a case "
+                                     "file needs a few hundred",
+                                     file, line, kMaxFileElements));
     }
   }
+  end_line(n);
 }
 
 /// The text of a case file, after checking that PATH is a readable regular file (not a
@@ -602,7 +692,7 @@ class Loader {
     chain_.push_back(canon);
 
     const std::string text = read_case_text(path, depth == 0 ? "case file" : "base case file");
-    check_nesting(text, path);
+    check_structure(text, path);
     toml::value root;
     try {
       std::istringstream in(text);
@@ -687,12 +777,72 @@ class Loader {
       if (!w) throw InputError(fmt::format("key '{}': {}", key, detail));
       fail(*w, key, detail);
     }
+    validate_bars();
   }
 
  private:
   const Where* origin(std::string_view key) const {
     const auto it = origin_.find(std::string(key));
     return it == origin_.end() ? nullptr : &it->second;
+  }
+
+  /// Throws the error DETAIL for KEY at the place KEY was set (no place: a default).
+  [[noreturn]] void fail_at(std::string_view key, const std::string& detail) const {
+    const Where* w = origin(key);
+    if (!w) throw InputError(fmt::format("key '{}': {}", key, detail));
+    fail(*w, key, detail);
+  }
+
+  /// "specimen.height in FILE line N", "specimen.height by --set '...'" or "the default
+  /// specimen.height": where KEY was set, for a message that blames another key.
+  std::string set_at(std::string_view key) const {
+    const Where* w = origin(key);
+    if (!w) return fmt::format("the default {}", key);
+    return fmt::format("{} {} {}", key, w->override_text.empty() ? "in" : "by", w->str());
+  }
+
+  /// The bars.* lists against each other and against the specimen (docs/model.md §4), checked
+  /// here, before anything is packed or assembled, so that a list of 100,000 levels or a level
+  /// above the wall is refused at once naming the key. The frame module checks the same
+  /// (FrameModule::validate) for cases built in code.
+  void validate_bars() const {
+    // No wall needs more: 1000 levels of 12 mm bars, a diameter apart, fill a 12 m wall.
+    constexpr std::size_t kMaxLevels = 1000;
+    // levels × elements: far beyond any study (3 levels × 20 elements), small in memory.
+    constexpr double kMaxFrameElements = 1e6;
+    const BarsSection& b = c_.bars;
+    if (b.levels.size() > kMaxLevels)
+      fail_at("bars.levels", fmt::format("{} levels, more than the {} a wall can hold", b.levels.size(), kMaxLevels));
+    if (b.per_level.size() != b.levels.size()) {
+      // Blame the list set last (an override after a file).
+      const Where* wl = origin("bars.levels");
+      const Where* wp = origin("bars.per_level");
+      const bool blame_p = wp && (!wl || !wp->override_text.empty() || wl->override_text.empty());
+      fail_at(blame_p ? "bars.per_level" : "bars.levels",
+              fmt::format("bars.per_level has {} entries but bars.levels has {}; give one bar count per level",
+                          b.per_level.size(), b.levels.size()));
+    }
+    const double H = c_.specimen.height;
+    for (std::size_t k = 0; k < b.levels.size(); ++k)
+      if (!(b.levels[k] > 0 && b.levels[k] < H))
+        fail_at("bars.levels", fmt::format("level {} at {} m is outside the specimen height (0, {} m) of {}",
+                                           k + 1, b.levels[k], H, set_at("specimen.height")));
+    // Two bars closer than one diameter would overlap (the steel of one in the other's hole).
+    std::vector<std::size_t> order(b.levels.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return b.levels[x] < b.levels[y]; });
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const std::size_t i = order[k - 1], j = order[k];
+      if (b.levels[j] - b.levels[i] < b.diameter)
+        fail_at("bars.levels", fmt::format("levels {} ({} m) and {} ({} m) are closer than one bar diameter "
+                                           "(bars.diameter = {} m): the bars would overlap",
+                                           std::min(i, j) + 1, b.levels[std::min(i, j)], std::max(i, j) + 1,
+                                           b.levels[std::max(i, j)], b.diameter));
+    }
+    const double elements = static_cast<double>(b.levels.size()) * b.elements;
+    if (elements > kMaxFrameElements)
+      fail_at("bars.elements", fmt::format("{} levels × {} elements = {:.0f} frame elements, more than {:.0f}",
+                                           b.levels.size(), b.elements, elements, kMaxFrameElements));
   }
 
   void walk(const toml::value& table, const std::string& prefix, const std::string& file) {

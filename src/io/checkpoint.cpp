@@ -8,6 +8,7 @@
 #include "io/checkpoint.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <fmt/format.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -71,11 +72,9 @@ struct RawFile {
   std::vector<RawSection> sections;
 };
 
-/// Checks the header and the framing (lengths, header crcs, trailing bytes) and computes each
-/// payload's crc; throws CheckpointError on the first structural fault. Payload crc
-/// mismatches are recorded, not thrown (inspect_checkpoint reports all of them).
-/// RAW receives what was parsed before a fault.
-void walk(std::string_view b, const std::string& name, RawFile& raw) {
+/// Checks the header (the first kHeaderBytes of B: magic, byte order, version, its crc, the
+/// type sizes) into RAW; throws CheckpointError on the first fault.
+void check_header(std::string_view b, const std::string& name, RawFile& raw) {
   auto bad = [&](const std::string& what) { throw CheckpointError(fmt::format("checkpoint '{}': {}", name, what)); };
   if (b.size() < sizeof(kMagic) || std::memcmp(b.data(), kMagic, sizeof(kMagic)) != 0)
     bad("not a pm2d checkpoint (no PM2DCKPT magic at the start)");
@@ -96,6 +95,15 @@ void walk(std::string_view b, const std::string& name, RawFile& raw) {
                     raw.real_size, raw.index_size, raw.size_t_size, sizeof(Real), sizeof(Index), sizeof(std::size_t)));
   raw.count = load<std::uint32_t>(h + 20);
   raw.step = load<std::uint64_t>(h + 24);
+}
+
+/// Checks the header and the framing (lengths, header crcs, trailing bytes) and computes each
+/// payload's crc; throws CheckpointError on the first structural fault. Payload crc
+/// mismatches are recorded, not thrown (inspect_checkpoint reports all of them).
+/// RAW receives what was parsed before a fault.
+void walk(std::string_view b, const std::string& name, RawFile& raw) {
+  auto bad = [&](const std::string& what) { throw CheckpointError(fmt::format("checkpoint '{}': {}", name, what)); };
+  check_header(b, name, raw);
   std::size_t pos = kHeaderBytes;
   for (std::uint32_t k = 0; k < raw.count; ++k) {
     const std::string which = fmt::format("section {} of {}", k + 1, raw.count);
@@ -123,12 +131,53 @@ void walk(std::string_view b, const std::string& name, RawFile& raw) {
   if (pos != b.size()) bad(fmt::format("{} unexpected bytes after the last section", b.size() - pos));
 }
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError(fmt::format("checkpoint '{}': cannot open: {}", path, std::strerror(errno)));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+/// The bytes of the checkpoint file PATH, its header read and checked first: a path that is
+/// not a regular file (a directory, /dev/zero, a FIFO) or whose first kHeaderBytes are not a
+/// valid header is refused before the rest is read, so that a 10 GB file that is not a
+/// checkpoint is refused at once (and never allocated). *SIZE (when given) receives the
+/// file's size once it is known to be a regular file, else stays -1.
+std::string read_bytes(const std::string& path, std::int64_t* size = nullptr) {
+  auto bad = [&](const std::string& what) { throw CheckpointError(fmt::format("checkpoint '{}': {}", path, what)); };
+  if (size) *size = -1;
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) bad(fmt::format("cannot open: {}", std::strerror(errno)));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) bad(fmt::format("cannot stat: {}", std::strerror(errno)));
+  if (S_ISDIR(st.st_mode)) bad("is a directory, not a checkpoint file");
+  if (!S_ISREG(st.st_mode)) bad("is not a regular file (a device, FIFO or socket), not a checkpoint");
+  if (size) *size = static_cast<std::int64_t>(st.st_size);
+  std::string bytes;
+  auto read_upto = [&](std::size_t n) {  // appends up to N bytes; false at the end of the file
+    const std::size_t at = bytes.size();
+    bytes.resize(at + n);
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::read(fd, bytes.data() + at + got, n - got);
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        bad(fmt::format("cannot read: {}", std::strerror(errno)));
+      }
+      if (r == 0) break;
+      got += static_cast<std::size_t>(r);
+    }
+    bytes.resize(at + got);
+    return got == n;
+  };
+  read_upto(kHeaderBytes);
+  RawFile header;
+  check_header(bytes, path, header);  // throws for anything that is not a checkpoint of this pm2d
+  const auto rest = static_cast<std::size_t>(std::max<off_t>(st.st_size, 0));
+  constexpr std::size_t kProbe = 1 << 16;
+  bytes.reserve(std::max(rest, kHeaderBytes) + kProbe);
+  if (rest > bytes.size()) read_upto(rest - bytes.size());
+  while (read_upto(kProbe)) {  // the file grew since fstat: read to its end
+  }
+  return bytes;
 }
 
 std::atomic<int> g_writes{0};
@@ -289,10 +338,13 @@ CheckpointInfo inspect_checkpoint(const std::string& path) {
   CheckpointInfo info;
   std::string& o = info.text;
   std::string bytes;
+  std::int64_t size = -1;
   try {
-    bytes = read_bytes(path);
+    bytes = read_bytes(path, &size);
   } catch (const CheckpointError& e) {
-    o = fmt::format("error     {}\n", e.what());
+    // Unreadable, or not a checkpoint by its header: refused before the rest was read.
+    o = size < 0 ? fmt::format("error     {}\n", e.what())
+                 : fmt::format("file      {} ({} bytes)\nresult    INVALID: {}\n", path, size, e.what());
     return info;
   }
   o += fmt::format("file      {} ({} bytes)\n", path, bytes.size());

@@ -22,7 +22,7 @@ class JsonObject {
   /// The nested object at KEY, created empty if absent (or replacing a non-object).
   JsonObject& object(std::string_view key);
   bool contains(std::string_view key) const;
-  std::size_t size() const { return items_.size(); }
+  std::size_t size() const;  // defined after JsonValue (clang needs the complete type)
 
   /// Pretty-printed with INDENT spaces per level (0: one line), with a final newline.
   std::string dump(int indent = 2) const;
@@ -58,6 +58,8 @@ class JsonValue {
                JsonObject>
       v_ = nullptr;
 };
+
+inline std::size_t JsonObject::size() const { return items_.size(); }
 
 /// S as a JSON string literal, quotes included.
 std::string json_quote(std::string_view s);

@@ -321,4 +321,76 @@ TEST_F(Hardening, RunNameCannotEscapeOut) {
   EXPECT_FALSE(fs::exists(kRoot / "cwd" / "a" / "x"));
 }
 
+// Low items: an integer literal beyond 64 bits is refused naming file, line and key (toml11
+// clamps it silently); a list of 100,000 bar levels is refused by the loader, before any
+// estimate or assembly.
+TEST_F(Hardening, OverflowingIntegersAndHugeBarListsAreBadInput) {
+  std::string out;
+  const fs::path big = kRoot / "overflow.toml";
+  spit(big, "base = \"" + kTiny + "\"\n[run]\nmax_steps = 99999999999999999999\n");
+  EXPECT_EQ(pm2d({"info", big.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, big.string() + " line 3") && contains(out, "run.max_steps") && contains(out, "overflows"))
+      << out;
+  EXPECT_EQ(pm2d({"info", kTiny, "--set", "run.seed=-99999999999999999999"}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "run.seed") && contains(out, "overflows")) << out;
+
+  std::string levels = "levels = [", counts = "per_level = [";
+  for (int k = 1; k <= 100000; ++k) {
+    levels += fmt::format("{}{}", k > 1 ? ", " : "", 1e-7 * k);
+    counts += k > 1 ? ", 1" : "1";
+  }
+  const fs::path lists = kRoot / "levels.toml";
+  spit(lists, "base = \"" + kTiny + "\"\n[bars]\n" + levels + "]\n" + counts + "]\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(pm2d({"run", lists.string(), "--out", (kRoot / "levels").string(), "--quiet"}, &out), 1) << out;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+  EXPECT_TRUE(contains(out, "key 'bars.levels' in " + lists.string() + " line 3") &&
+              contains(out, "more than 10000 elements"))
+      << out.substr(0, 2000);
+  EXPECT_FALSE(fs::exists(kRoot / "levels" / "case.resolved.toml"));
+  EXPECT_EQ(pm2d({"info", kTiny, "--set", "bars.levels=[0.005, 0.03]", "--set", "bars.per_level=[1, 1]"}, &out), 1)
+      << out;
+  EXPECT_TRUE(contains(out, "bars.levels") && contains(out, "level 2 at 0.03 m") && contains(out, "height")) << out;
+}
+
+// Low items: a UTF-8 byte-order mark in a stones file is accepted; a stone no particle fits in
+// is an error naming its id and lines in the stones file.
+TEST_F(Hardening, StonesFileBomAndTooSmallStone) {
+  std::string out;
+  const std::string stone = "10,0.02,0.03\n10,0.07,0.015\n10,0.09,0.05\n10,0.085,0.11\n10,0.04,0.12\n10,0.015,0.08\n"
+                            "10,0.02,0.03\n";
+  const fs::path dir = kRoot / "stones";
+  fs::create_directories(dir);
+  spit(dir / "bom.csv", "\xEF\xBB\xBFstone_id,x,y\n" + stone);
+  spit(dir / "small.csv", "stone_id,x,y\n" + stone + "5,0.15,0.30\n5,0.153,0.30\n5,0.15,0.303\n5,0.15,0.30\n");
+  const std::string wall = case_path("quick/wall-quick.toml");
+  spit(dir / "bom.toml", "base = \"" + wall + "\"\n[specimen]\nstones_file = \"bom.csv\"\n");
+  spit(dir / "small.toml", "base = \"" + wall + "\"\n[specimen]\nstones_file = \"small.csv\"\n");
+  EXPECT_EQ(pm2d({"generate", (dir / "bom.toml").string(), "--out", (kRoot / "gen-bom").string()}, &out), 0) << out;
+  EXPECT_EQ(pm2d({"generate", (dir / "small.toml").string(), "--out", (kRoot / "gen-small").string()}, &out), 1)
+      << out;
+  EXPECT_TRUE(contains(out, (dir / "small.csv").string() + ": stone 5 (lines 9–12)") &&
+              contains(out, "no stone particle fits"))
+      << out;
+}
+
+// Low item: inspect-checkpoint (and resume) check the header before reading a file, so a
+// 10 GB file that is not a checkpoint is refused at once, as are a directory and a device.
+TEST_F(Hardening, InspectCheckpointChecksTheHeaderFirst) {
+  std::string out;
+  const fs::path big = kRoot / "big.pm2d";
+  spit(big, "this is a log file, not a checkpoint\n");
+  fs::resize_file(big, 10ull << 30);  // sparse: 10 GB that take no disk
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(pm2d({"inspect-checkpoint", big.string()}, &out), 1) << out;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_TRUE(contains(out, "10737418240 bytes") && contains(out, "INVALID") && contains(out, "not a pm2d checkpoint"))
+      << out;
+  fs::remove(big);
+  EXPECT_EQ(pm2d({"inspect-checkpoint", kRoot.string()}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "is a directory")) << out;
+  EXPECT_EQ(pm2d({"inspect-checkpoint", "/dev/zero"}, &out), 1) << out;
+  EXPECT_TRUE(contains(out, "not a regular file")) << out;
+}
+
 }  // namespace

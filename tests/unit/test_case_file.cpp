@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -255,6 +256,8 @@ TEST_F(CaseFile, ResolvedRoundTripIsExact) {
   std::vector<std::string> sets;
   for (const KeyInfo& k : case_schema())
     sets.push_back(fmt::format("{}={}", k.key, other_value(k, format_key(defaults, k.key))));
+  // The bar levels above (up to 0.7 m) must lie inside the specimen (Loader::validate_bars).
+  sets.push_back("specimen.height=1.25");
   const std::string p = write("start.toml", "");
   const Case a = load_case(p, sets);
   // Every other key was changed, so the round trip below cannot pass by defaults alone.
@@ -328,4 +331,78 @@ TEST_F(CaseFile, DescribeSchemaListsEveryKey) {
 TEST_F(CaseFile, MetaTableIgnored) {
   const std::string p = write("t.toml", "[meta]\nversion = \"0.0.1\"\nseed = 3\nanything = 1\n[run]\nseed = 9\n");
   EXPECT_EQ(load_case(p, {}).run.seed, 9u);
+}
+
+// toml11 reads an integer literal beyond 64 bits as INT64_MAX / INT64_MIN without an error:
+// such a literal is refused naming the file, the line and the key (and the --set).
+TEST_F(CaseFile, IntegerOverflowIsAnError) {
+  const std::string p = write("big.toml", "[run]\nseed = 3\nmax_steps = 99999999999999999999\n");
+  expect_error([&] { load_case(p, {}); }, {p, "line 3", "'run.max_steps'", "99999999999999999999", "overflows"});
+  const std::string q = write("neg.toml", "[materials.ss]\nsigma_c = -99_999_999_999_999_999_999\n");
+  expect_error([&] { load_case(q, {}); }, {q, "line 2", "'materials.ss.sigma_c'", "overflows"});
+  const std::string h = write("hex.toml", "\n[run]\nseed = 0xffffffffffffffff\n");
+  expect_error([&] { load_case(h, {}); }, {h, "line 3", "'run.seed'", "0xffffffffffffffff", "overflows"});
+  const std::string w = write("width.toml", "[specimen]\nwidth = 99999999999999999999\n");
+  expect_error([&] { load_case(w, {}); }, {w, "line 2", "'specimen.width'", "overflows"});
+  const std::string l = write("list.toml", "[bars]\nlevels = [0.01]\nper_level = [\n  1,\n  99999999999999999999,\n]\n");
+  expect_error([&] { load_case(l, {}); }, {l, "line 5", "'bars.per_level'", "overflows"});
+  expect_error([&] { load_case(write("e.toml", ""), {"run.max_steps=99999999999999999999"}); },
+               {"--set 'run.max_steps=99999999999999999999'", "'run.max_steps'", "overflows"});
+  // The extreme values themselves, written exactly, are numbers like any other.
+  const Case c = load_case(write("max.toml", "[run]\nseed = 9223372036854775807\n[materials.ss]\n"
+                                             "sigma_c = -9223372036854775808\n"),
+                           {});
+  EXPECT_EQ(c.run.seed, 9223372036854775807ull);
+  EXPECT_EQ(c.materials.ss.sigma_c, -9223372036854775808.0);
+}
+
+// The bars.* lists are checked against each other and the specimen when the case is loaded,
+// before anything is assembled: a list of 100,000 levels is refused at once, naming the key.
+TEST_F(CaseFile, BarListsCheckedOnLoad) {
+  const std::string wall = "[specimen]\nheight = 1.2\n[bars]\n";
+  const std::string n = write("n.toml", wall + "levels = [0.3, 0.9]\nper_level = [2]\n");
+  expect_error([&] { load_case(n, {}); }, {n, "line 5", "'bars.per_level'", "has 1 entries", "bars.levels has 2"});
+  const std::string o = write("o.toml", wall + "levels = [0.3, 1.5]\nper_level = [2, 2]\n");
+  expect_error([&] { load_case(o, {}); }, {o, "line 4", "'bars.levels'", "level 2 at 1.5 m", "outside the specimen height"});
+  const std::string c = write("c.toml", wall + "levels = [0.9, 0.3, 0.305]\nper_level = [2, 2, 2]\n");
+  expect_error([&] { load_case(c, {}); }, {c, "'bars.levels'", "levels 2 (0.3 m) and 3 (0.305 m)", "bar diameter"});
+  // The height changed by an override is named.
+  const std::string ok = write("ok.toml", wall + "levels = [0.3, 0.9]\nper_level = [2, 2]\n");
+  EXPECT_EQ(load_case(ok, {}).bars.levels.size(), 2u);
+  expect_error([&] { load_case(ok, {"specimen.height=0.5"}); },
+               {ok, "'bars.levels'", "0.9 m", "--set 'specimen.height=0.5'"});
+  expect_error([&] { load_case(ok, {"bars.per_level=[1, 2, 3]"}); }, {"--set 'bars.per_level=[1, 2, 3]'", "has 3 entries"});
+  // 5000 levels, one a line: refused by the loader (no frame is built).
+  std::string levels = "levels = [\n", counts = "per_level = [";
+  for (int k = 1; k <= 5000; ++k) {
+    levels += fmt::format("  {},\n", 1e-4 * k);
+    counts += k > 1 ? ", 1" : "1";
+  }
+  const std::string lots = write("lots.toml", wall + levels + "]\n" + counts + "]\n");
+  expect_error([&] { load_case(lots, {}); }, {lots, "line 4", "'bars.levels'", "5000 levels", "1000"});
+  // 100,000 levels on one line, which toml11 would take minutes to read (its time grows with
+  // elements × line length): refused before it is parsed, within a second.
+  std::string one = "levels = [", ones = "per_level = [";
+  for (int k = 1; k <= 100000; ++k) {
+    one += fmt::format("{}{}", k > 1 ? ", " : "", 1e-5 * k);
+    ones += k > 1 ? ", 1" : "1";
+  }
+  const std::string huge = write("huge.toml", wall + one + "]\n" + ones + "]\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_error([&] { load_case(huge, {}); }, {"key 'bars.levels' in " + huge + " line 4", "more than 10000 elements"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+  // Long lines of fewer elements: the product is what counts.
+  const std::string wide = write("wide.toml", "[specimen]\nthrough_stone_heights_rel = [" +
+                                                  std::string(40000, ' ') + "0.1" + std::string(9000, ',') + "]\n");
+  expect_error([&] { load_case(wide, {}); }, {"key 'specimen.through_stone_heights_rel' in " + wide + " line 2",
+                                              "elements on one line", "lines of their own"});
+  // 200 levels of 10,000 elements each: two million frame elements.
+  std::string l200 = "levels = [", c200 = "per_level = [";
+  for (int k = 1; k <= 200; ++k) {
+    l200 += fmt::format("{}{}", k > 1 ? ", " : "", 0.005 * k);
+    c200 += k > 1 ? ", 1" : "1";
+  }
+  const std::string many = write("many.toml", wall + l200 + "]\n" + c200 + "]\ndiameter = 0.004\nelements = 10000\n");
+  expect_error([&] { load_case(many, {}); }, {many, "line 7", "'bars.elements'", "2000000 frame elements"});
+  EXPECT_EQ(load_case(many, {"bars.elements=20"}).bars.levels.size(), 200u);
 }

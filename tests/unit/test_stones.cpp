@@ -435,3 +435,68 @@ TEST(StonesFile, MissingFile) {
   EXPECT_NE(msg.find("/nonexistent/stones.csv"), std::string::npos) << msg;
   EXPECT_NE(msg.find("cannot open"), std::string::npos) << msg;
 }
+
+// A UTF-8 byte-order mark (spreadsheet programs write one) is skipped; a UTF-16 file is named
+// as such; bytes that do not print are shown in the message; a directory or a device is no
+// stones file.
+TEST(StonesFile, ByteOrderMarksAndInvisibleBytes) {
+  const std::string text = "stone_id,x,y\n1,0.01,0.01\n1,0.15,0.01\n1,0.15,0.15\n1,0.01,0.15\n1,0.01,0.01\n";
+  const auto plain = read_stones_file(write_file("plain.csv", text), 0.4, 1.2);
+  const auto bom = read_stones_file(write_file("bom.csv", "\xEF\xBB\xBF" + text), 0.4, 1.2);
+  ASSERT_EQ(bom.size(), 1u);
+  EXPECT_EQ(bom[0].polygon.size(), plain[0].polygon.size());
+  // Also without a header line: the mark sits in front of the first vertex.
+  EXPECT_EQ(read_stones_file(write_file("bom2.csv", "\xEF\xBB\xBF" + text.substr(13)), 0.4, 1.2).size(), 1u);
+
+  std::string utf16 = "\xFF\xFE";
+  for (const char c : text) utf16 += std::string(1, c) + '\0';
+  const std::string p16 = write_file("utf16.csv", utf16);
+  std::string msg = message_of([&] { read_stones_file(p16, 0.4, 1.2); });
+  EXPECT_NE(msg.find(p16), std::string::npos) << msg;
+  EXPECT_NE(msg.find("UTF-16 (byte-order mark FF FE)"), std::string::npos) << msg;
+
+  const std::string pn = write_file("nbsp.csv", "1,0.01,\xC2\xA0" "0.01\n");
+  msg = message_of([&] { read_stones_file(pn, 0.4, 1.2); });
+  EXPECT_NE(msg.find(pn + ":1:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("1,0.01,\\xC2\\xA00.01"), std::string::npos) << msg;
+
+  const std::string dir = std::filesystem::path(write_file("x.csv", "")).parent_path().string();
+  msg = message_of([&] { read_stones_file(dir, 0.4, 1.2); });
+  EXPECT_NE(msg.find("is a directory"), std::string::npos) << msg;
+  msg = message_of([&] { read_stones_file("/dev/zero", 0.4, 1.2); });
+  EXPECT_NE(msg.find("/dev/zero"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a regular file"), std::string::npos) << msg;
+}
+
+// A stone of a stones file that no stone particle fits in would be a void in the wall: it is
+// an error naming the stone's id and lines, not a stone silently dropped.
+TEST(StonesFile, StoneBelowTheParticleSizeIsNamed) {
+  const std::string p = write_file("small-stone.csv",
+                                   "stone_id,x,y\n"
+                                   "10,0.02,0.03\n10,0.07,0.015\n10,0.09,0.05\n10,0.085,0.11\n10,0.04,0.12\n"
+                                   "10,0.015,0.08\n10,0.02,0.03\n"
+                                   "5,0.15,0.30\n5,0.153,0.30\n5,0.15,0.303\n5,0.15,0.30\n");
+  Case cs = quick();
+  cs.specimen.stones_file = p;
+  const std::string msg = message_of([&] { generate_wall_particles(cs); });
+  EXPECT_NE(msg.find(p + ": stone 5 (lines 9–12)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no stone particle fits"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stone_radius_min"), std::string::npos) << msg;
+  // With particles small enough, the same stone is packed.
+  cs.specimen.stones_file = write_file("small-stone-alone.csv", "5,0.15,0.30\n5,0.153,0.30\n5,0.15,0.303\n5,0.15,0.30\n");
+  cs.specimen.stone_radius_min = 0.4e-3, cs.specimen.stone_radius_max = 0.5e-3;
+  const WallParticles w = generate_wall_particles(cs);
+  ASSERT_EQ(w.stones.size(), 1u);
+  EXPECT_GT(w.stone_particles, 0u);
+}
+
+// Generated stones smaller than a few stone particles are not drawn: a mean stone size below
+// that would leave a wall of mortar, so it is an error naming both keys.
+TEST(GeneratedStones, MeanStoneBelowTheParticleSizeIsAnError) {
+  Case cs = quick();
+  cs.specimen.stone_radius_min = 0.02, cs.specimen.stone_radius_max = 0.03;
+  const std::string msg = message_of([&] { generate_stones(cs); });
+  EXPECT_NE(msg.find("specimen.stone_size_mean = 0.08"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("specimen.stone_radius_max = 0.03"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("0.12"), std::string::npos) << msg;  // 4 r_max
+}
