@@ -16,7 +16,8 @@ Checks:
     tools/demo passes its options to pm2d run). A code span that is only options
     (`--set KEY=VALUE`) must name an option of pm2d or of one of the tools.
  4. Tools: every tools/NAME named anywhere in the text is a file in tools/.
- 5. Nothing points outside the repository: no `../shared` anywhere in the text.
+ 5. Nothing points outside the repository: no path into the team folder beside the clone
+    (OUTSIDE below) anywhere in the text.
 Exit code = verdict.
 """
 import os
@@ -25,6 +26,9 @@ import subprocess
 import sys
 import tempfile
 
+# The team's spec folder beside a developer's clone (a user's clone has none): spelled in
+# two pieces so that this file does not itself point there.
+OUTSIDE = "../" + "shared"
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 pm2d = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(root, "build", "pm2d")
 failures = []
@@ -233,9 +237,9 @@ for path, text in texts.items():
         ntools += 1
         name = m.group(1)
         check(os.path.isfile(os.path.join(root, "tools", name)), f"{rel}: tools/{name}: no such tool")
-    for m in re.finditer(r"\.\./shared", text):
+    for m in re.finditer(re.escape(OUTSIDE), text):
         line = text.count("\n", 0, m.start()) + 1
-        check(False, f"{rel}:{line}: points outside the repository (../shared)")
+        check(False, f"{rel}:{line}: points outside the repository ({OUTSIDE})")
 
 print(f"docs_test: {len(docs)} documents, {nlinks} links, {ncommands} pm2d commands, "
       f"{ntools} tool names; {checks} checks, {len(failures)} failed")
