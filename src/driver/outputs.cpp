@@ -11,7 +11,6 @@
 #include "io/case_file.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
-#include "modules/bars/bars_module.hpp"
 #include "scene/assemble.hpp"
 
 namespace pm2d {
@@ -39,6 +38,9 @@ struct RunOutputs::Vtk {
 };
 
 RunOutputs::RunOutputs(std::string dir, const World& w) : dir_(std::move(dir)), world_(&w) {
+  w.modules.each([&](const Module& m) {
+    if (auto o = m.row_output(dir_)) rows_.push_back(std::move(o));
+  });
   if (w.cs.output.vtk) {
     fs::create_directories(fs::path(dir_) / "vtk");
     vtk_ = std::make_unique<Vtk>((fs::path(dir_) / "vtk").string());
@@ -53,36 +55,10 @@ void RunOutputs::curve_row(const CurvePoint& p) {
                m.cracked_in_compression, m.kinetic, m.unbalanced_ratio, m.strain, m.work_ext,
                m.damping, m.dissipated, m.energy_error, m.bottom_stress_MPa, p.lateral_strain, m.rate,
                m.kinetic_strain_ratio});
-  bar_rows(*world_, m.step, m.disp_mm);  // bars.csv follows curve.csv row for row
+  for (const auto& o : rows_) o->row(*world_, m.step, m.disp_mm);  // e.g. bars.csv, row for row
   if (!mech_) mech_ = std::make_unique<MechanismOutput>(dir_, *world_);
   mech_->row(*world_, p, curve_->rows());  // mechanism.csv too (not during the resume rewrite)
 }
-
-namespace {
-// bars.csv: the first five columns are the original contract; the whole-bar summary and the
-// ties' load share are appended so that readers by column position keep working.
-const std::vector<std::string> kBarsLegacyColumns = {"step", "disp_mm", "level", "height_m", "axial_stress_MPa"};
-const std::vector<std::string>& bars_columns() {
-  static const std::vector<std::string> cols = [] {
-    std::vector<std::string> c = kBarsLegacyColumns;
-    c.insert(c.end(), {"max_axial_stress_MPa", "max_fibre_stress_MPa", "sum_N_over_load"});
-    return c;
-  }();
-  return cols;
-}
-// bar_profile.csv: one row per element of every level, at the bars.csv steps.
-const std::vector<std::string>& bar_profile_columns() {
-  static const std::vector<std::string> cols = {"step", "disp_mm", "level", "element", "x_mid_m", "N_kN", "M_kNm",
-                                                "axial_stress_MPa", "extreme_fibre_stress_MPa"};
-  return cols;
-}
-std::string first_line(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-}  // namespace
 
 OutputCursors RunOutputs::cursors() const {
   OutputCursors c;
@@ -99,23 +75,7 @@ void RunOutputs::resume(const OutputCursors& c, const std::vector<CurvePoint>& p
     throw std::runtime_error(fmt::format("resume: {} curve rows but {} checkpointed points", c.curve_rows, points.size()));
   mech_ = std::make_unique<MechanismOutput>(dir_, *world_);  // first: the curve rewrite below must find it
   mech_->resume(c.curve_rows, points);
-  const FrameModule* bars = world_->modules.find<FrameModule>();
-  if (bars && fs::exists(fs::path(dir_) / "bars.csv")) {  // one row per level per curve row
-    // A run started before the whole-bar columns existed continues its file as it began
-    // (five columns, no bar_profile.csv): rows of one file never change their layout.
-    std::string header;
-    for (const std::string& col : kBarsLegacyColumns) header += (header.empty() ? "" : ",") + col;
-    legacy_bars_ = first_line(fs::path(dir_) / "bars.csv") == header;
-    bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(),
-                                        legacy_bars_ ? kBarsLegacyColumns : bars_columns());
-    const std::size_t levels = bars->bar_rows(*world_).size();
-    if (bars_->rows() >= c.curve_rows * levels) bars_->truncate_to_rows(c.curve_rows * levels);
-  }
-  if (bars && !legacy_bars_ && fs::exists(fs::path(dir_) / "bar_profile.csv")) {  // one row per element
-    bar_profile_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bar_profile.csv").string(), bar_profile_columns());
-    const std::size_t elements = static_cast<std::size_t>(bars->frame.elements.size());
-    if (bar_profile_->rows() >= c.curve_rows * elements) bar_profile_->truncate_to_rows(c.curve_rows * elements);
-  }
+  for (const auto& o : rows_) o->resume(*world_, c.curve_rows);  // before the curve rewrite below
   if (c.curve_rows > 0 || fs::exists(fs::path(dir_) / "curve.csv")) {
     curve_ = std::make_unique<CsvWriter>((fs::path(dir_) / "curve.csv").string(), curve_columns());
     if (curve_->rows() >= c.curve_rows) {
@@ -208,23 +168,6 @@ void RunOutputs::vtk_state(World& w, const Solver& s) {
     if (!series) series = std::make_unique<PvdSeries>(dir.string(), f.series);
     series->add(static_cast<double>(w.step), f.file);
   }
-}
-
-void RunOutputs::bar_rows(const World& w, std::uint64_t step, double disp_mm) {
-  const FrameModule* bars = w.modules.find<FrameModule>();
-  if (!bars) return;
-  if (!bars_) bars_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bars.csv").string(), bars_columns());
-  for (const BarRow& r : bars->bar_rows(w)) {
-    if (legacy_bars_) bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa});
-    else bars_->row({step, disp_mm, r.level, r.height_m, r.axial_stress_MPa, r.max_axial_stress_MPa,
-                     r.max_fibre_stress_MPa, r.sum_N_over_load});
-  }
-  if (legacy_bars_) return;
-  if (!bar_profile_)
-    bar_profile_ = std::make_unique<CsvWriter>((fs::path(dir_) / "bar_profile.csv").string(), bar_profile_columns());
-  for (const BarProfileRow& r : bars->bar_profile())
-    bar_profile_->row({step, disp_mm, r.level, r.element, r.x_mid_m, r.N_kN, r.M_kNm, r.axial_stress_MPa,
-                       r.extreme_fibre_stress_MPa});
 }
 
 namespace {

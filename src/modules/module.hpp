@@ -40,6 +40,18 @@ struct VtkFile {
   std::string series, file;
 };
 
+/// A module's own files beside curve.csv (the bars' bars.csv and bar_profile.csv), written
+/// a block of rows per curve row. Made by Module::row_output, owned by the run's outputs
+/// (src/driver/outputs.cpp), which calls it in step with curve.csv.
+class ModuleRowOutput {
+ public:
+  virtual ~ModuleRowOutput() = default;
+  /// Resume: curve.csv keeps CURVE_ROWS rows; cut the module's files to the rows that match.
+  virtual void resume(const World& w, std::size_t curve_rows) = 0;
+  /// The rows for the curve row at STEP (top platen displacement DISP_MM).
+  virtual void row(const World& w, std::uint64_t step, double disp_mm) = 0;
+};
+
 class Module {
  public:
   virtual ~Module() = default;
@@ -92,6 +104,8 @@ class Module {
                    std::vector<VtkFile>& /*files*/) const {}
   /// The module's entries of summary.json.
   virtual void summary(const World&, JsonObject&) const {}
+  /// The module's row files in the output folder DIR (null: none). Creates no file yet.
+  virtual std::unique_ptr<ModuleRowOutput> row_output(const std::string& /*dir*/) const { return nullptr; }
 };
 
 /// A module with value semantics (copying deep-copies).

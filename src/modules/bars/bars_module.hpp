@@ -187,6 +187,8 @@ class FrameModule final : public Module {
   void vtk(const World& w, const std::string& dir, const std::string& tag,
            std::vector<VtkFile>& files) const override;
   void summary(const World& w, JsonObject& j) const override;
+  /// bars.csv and bar_profile.csv (bars_output.cpp).
+  std::unique_ptr<ModuleRowOutput> row_output(const std::string& dir) const override;
   /// Hash of node state, element and link history (added to the state hash).
   void hash(Hasher& h) const override;
   /// Non-finite check; returns a description of the first bad entity or "".
