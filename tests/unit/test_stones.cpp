@@ -236,7 +236,9 @@ void expect_rubble_through(const Case& cs, const std::vector<Stone>& st) {
     EXPECT_GT(x1, 0.56 * W);
     EXPECT_GT(x1 - x0, 0.7 * span * W);
     EXPECT_LT(x1 - x0, 1.1 * span * W);
-    if (span < 0.8) EXPECT_TRUE(x0 > 2.5 * g || x1 < W - 2.5 * g) << "a band across the whole width";
+    if (span < 0.8) {
+      EXPECT_TRUE(x0 > 2.5 * g || x1 < W - 2.5 * g) << "a band across the whole width";
+    }
   });
 }
 
