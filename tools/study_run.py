@@ -108,10 +108,14 @@ def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets):
             log(out, f"{name}: resume refused (exit {code}, see {log_path(out, name)}); starting again")
             mode = "resume-refused, run"
     if mode != "resume":
+        kept = set_aside(out, name, d, case if old is not None else None)
+        where = f"; the earlier run is kept in {kept}" if kept else ""
         if old is not None and not same:
-            log(out, f"{name}: the case changed since the last run; starting again")
+            log(out, f"{name}: the case changed since the last run; starting again{where}")
         elif force and (status or ck):
-            log(out, f"{name}: --force: starting again")
+            log(out, f"{name}: --force: starting again{where}")
+        elif kept:
+            log(out, f"{name}: starting again{where}")
         fresh_dir(d)
         write_atomic(case, text)
         log(out, f"{name}: run")
@@ -122,6 +126,32 @@ def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets):
     word = EXIT_WORDS.get(code, f"failed (exit {code})")
     log(out, f"{name}: {word} after {seconds:.1f} s, {s.get('steps', '?')} steps")
     return code
+
+
+SUPERSEDED = "superseded"
+
+
+def set_aside(out, name, d, case):
+    """Nothing of a run is lost when it starts again (case changed, --force, a refused
+    resume): a folder that holds anything of an earlier run (curve, summary, checkpoints) is
+    moved, whole, to OUT/superseded/<name>-<time>/ with the study case it was run with
+    (study-case.toml), and that path is returned; an empty or absent folder returns None.
+    The tables and plots never read OUT/superseded/; delete it when the old runs are not
+    needed."""
+    if not os.path.isdir(d) or os.path.islink(d) or not any(
+            os.path.exists(os.path.join(d, f)) for f in (CURVE, SUMMARY, "checkpoints")):
+        return None
+    base = os.path.join(out, SUPERSEDED)
+    os.makedirs(base, exist_ok=True)
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    dest, n = os.path.join(base, f"{name}-{stamp}"), 1
+    while os.path.lexists(dest):
+        n += 1
+        dest = os.path.join(base, f"{name}-{stamp}-{n}")
+    os.rename(d, dest)
+    if case is not None and os.path.exists(case):
+        shutil.copyfile(case, os.path.join(dest, "study-case.toml"))
+    return os.path.relpath(dest, out) if not os.path.isabs(out) else dest
 
 
 def fresh_dir(d):

@@ -308,6 +308,14 @@ r = study("--run-one", "l2-sb", "--quick", "--max-steps", "1500", "--out", C, "-
 sc = jload(os.path.join(C, "l2-sb", "summary.json")) if os.path.exists(os.path.join(C, "l2-sb", "summary.json")) else {}
 check(r.returncode == 0 and "the case changed" in r.stdout and sc.get("steps") == 1500,
       f"changed case (max steps 1000 → 1500): run again ({sc.get('steps')} steps)")
+# nothing is lost: the earlier run (1000 steps) is moved whole to OUT/superseded/ with its case
+sup = os.path.join(C, "superseded")
+kept = sorted(e for e in os.listdir(sup) if e.startswith("l2-sb-")) if os.path.isdir(sup) else []
+ks = jload(os.path.join(sup, kept[0], "summary.json")) if kept else {}
+kc = open(os.path.join(sup, kept[0], "study-case.toml")).read() if kept else ""
+check(len(kept) == 1 and ks.get("steps") == 1000 and "max_steps = 1000" in kc
+      and f"superseded/{kept[0]}" in r.stdout,
+      f"changed case: the earlier run kept in OUT/superseded/ with its case ({kept}, {ks.get('steps')} steps)")
 # the case text follows the values of the case chain, not its comments or layout: on a copy
 # of cases/walls, a comment added to urm.toml (the base of every run) keeps l3-sb's case text,
 # a changed value in urm.toml changes it
