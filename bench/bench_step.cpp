@@ -5,7 +5,10 @@
 //   BM_StepNewContacts/<threads>  the full step with materials.new_contacts = true (the list's
 //                                 displacement check every step, its loops, its rebuilds): the
 //                                 option's cost on an intact assembly, against BM_Step
+//   BM_StepScalar/<threads>       BM_Step with the pair batches on the scalar kernel (the wide
+//                                 AVX2 batches' gain, src/forces/pair_wide.hpp)
 //   BM_Kernel/<variant>           the pair loop only, 1 thread, one law variant for all contacts
+//   BM_KernelScalar/<variant>     the same on the scalar kernel
 //   BM_Atomics/<threads>          alternative: uncoloured loop with `omp atomic` accumulation
 //   BM_ThreadBuffers/<threads>    alternative: uncoloured loop into per-thread force buffers,
 //                                 then a reduction over threads
@@ -21,6 +24,7 @@
 #include <random>
 
 #include "forces/forces.hpp"
+#include "forces/pair_wide.hpp"
 #include "io/case_file.hpp"
 #include "modules/new_contacts/new_contacts.hpp"
 #include "scene/assemble.hpp"
@@ -86,8 +90,20 @@ void run_steps(benchmark::State& st, World& w) {
 void BM_Step(benchmark::State& st) {
   World w = base_world();
   run_steps(st, w);
+  st.SetLabel(wide::mode_name(wide::mode()));
 }
 BENCHMARK(BM_Step)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The same step with the pair batches forced onto the scalar kernel (PM2D_SIMD=off):
+/// BM_Step / BM_StepScalar is what the wide batches give, measured in one run.
+void BM_StepScalar(benchmark::State& st) {
+  const wide::Mode old = wide::mode();
+  wide::set_mode(wide::Mode::Scalar);
+  World w = base_world();
+  run_steps(st, w);
+  wide::set_mode(old);
+}
+BENCHMARK(BM_StepScalar)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StepNewContacts(benchmark::State& st) {
   static std::unique_ptr<World> base;
@@ -109,7 +125,9 @@ void BM_StepUnsorted(benchmark::State& st) {
 }
 BENCHMARK(BM_StepUnsorted)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_Kernel(benchmark::State& st) {
+void kernel(benchmark::State& st, wide::Mode m) {
+  const wide::Mode old = wide::mode();
+  wide::set_mode(m);
   omp_set_num_threads(1);
   World w = base_world();
   Solver s(w);
@@ -122,8 +140,12 @@ void BM_Kernel(benchmark::State& st) {
                                                  benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.SetLabel(v == law::Variant::Elastic ? "elastic" : v == law::Variant::Softening ? "softening"
               : v == law::Variant::SofteningCap ? "softening+cap" : "frictional");
+  wide::set_mode(old);
 }
+void BM_Kernel(benchmark::State& st) { kernel(st, wide::mode()); }
+void BM_KernelScalar(benchmark::State& st) { kernel(st, wide::Mode::Scalar); }
 BENCHMARK(BM_Kernel)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KernelScalar)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 // Alternatives to colouring, for comparison: same kernel, different accumulation.
 template <bool Atomic>

@@ -1,6 +1,9 @@
 #include "forces/forces.hpp"
 
+#include <omp.h>
+
 #include "forces/pair_kernel.hpp"
+#include "forces/pair_wide.hpp"
 
 namespace pm2d {
 
@@ -33,9 +36,36 @@ namespace {
 // `barrier` is false for a batch followed by another batch of the same colour: batches of one
 // colour never share a particle whatever their type, so only the colour's last batch needs
 // the barrier (one per colour instead of one per batch).
+wide::PairColumns pair_columns(World& w) {
+  ParticleStore& P = w.P;
+  ContactStore& C = w.C;
+  return {P.x.data(), P.y.data(), P.vx.data(), P.vy.data(), P.w.data(), P.fx.data(), P.fy.data(), P.mz.data(),
+          C.a.data(), C.b.data(), C.fa.data(), C.A.data(), C.d0.data(), C.Fn.data(), C.Fs.data(), C.un.data(),
+          C.us.data(), C.un_max.data(), C.us_max.data(), C.dissipated.data(), C.crack.data()};
+}
+
+// The wide path: each thread takes the share of whole 4-contact blocks that schedule(static)
+// would give it, the last thread also the remainder through the scalar kernel. The same
+// barrier rule as the scalar loop.
 template <law::Variant V, bool E>
-void pair_batch(World& w, const law::Params& prm, const Batch& bt, bool barrier) {
-  if (bt.serial()) {
+void pair_batch_wide(World& w, const wide::PairColumns& cols, const law::Params& prm, const Batch& bt, bool barrier) {
+  const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+  const Index blocks = bt.size() / 4;
+  const Index lo = bt.begin + 4 * static_cast<Index>(static_cast<std::int64_t>(blocks) * t / nt);
+  const Index hi = bt.begin + 4 * static_cast<Index>(static_cast<std::int64_t>(blocks) * (t + 1) / nt);
+  wide::pair_range_avx2<V, E>(cols, prm, lo, hi, w.dt);
+  if (t == nt - 1)
+    for (Index i = bt.begin + 4 * blocks; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
+  if (barrier) {
+#pragma omp barrier
+  }
+}
+
+template <law::Variant V, bool E>
+void pair_batch(World& w, const wide::PairColumns& cols, const law::Params& prm, const Batch& bt, bool barrier) {
+  if (!bt.serial() && wide::mode() == wide::Mode::Avx2) {
+    pair_batch_wide<V, E>(w, cols, prm, bt, barrier);
+  } else if (bt.serial()) {
 #pragma omp single
     for (Index i = bt.begin; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
   } else if (barrier) {
@@ -69,11 +99,12 @@ void zero_forces_omp(World& w) {
 
 void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   const std::vector<Batch>& B = w.C.batches;
+  const wide::PairColumns cols = pair_columns(w);
   for (std::size_t k = 0; k < B.size(); ++k) {
     const Batch& bt = B[k];
     const bool barrier = k + 1 == B.size() || B[k + 1].colour != bt.colour || bt.serial();
     with_variant(lt.variant[bt.key], energy, [&](auto vtag, auto etag) {
-      pair_batch<decltype(vtag)::value, decltype(etag)::value>(w, lt.params[bt.key], bt, barrier);
+      pair_batch<decltype(vtag)::value, decltype(etag)::value>(w, cols, lt.params[bt.key], bt, barrier);
     });
   }
 }

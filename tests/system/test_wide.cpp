@@ -1,0 +1,184 @@
+// The wide (AVX2) pair batches are bitwise the scalar kernel (src/forces/pair_wide.hpp):
+//  - contact by contact, on states drawn to reach every branch of the law (intact, softening,
+//    just cracking, cracked, brittle, on the cap, open, ±0 forces), for every variant, with
+//    and without the energy tally, on a batch whose size is not a multiple of four;
+//  - whole runs: the quick wall unreinforced and with L3 connectors (cracking, bars, plates)
+//    and the tiny specimen with new contacts, at 1 and 2 threads, against the scalar path.
+// On a CPU without AVX2 there is no wide path to compare and the tests are skipped.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "forces/forces.hpp"
+#include "forces/pair_wide.hpp"
+#include "support.hpp"
+
+using namespace pm2d;
+using namespace pm2d::testing;
+
+namespace {
+
+/// Restores the path the process started with.
+struct ModeGuard {
+  wide::Mode old = wide::mode();
+  ~ModeGuard() { wide::set_mode(old); }
+};
+
+bool have_avx2() {
+  ModeGuard g;
+  wide::set_mode(wide::Mode::Avx2);
+  return wide::mode() == wide::Mode::Avx2;
+}
+
+/// n contacts between particles 2k and 2k+1 (one colour), states spread over the law's branches.
+World random_scene(int n, std::uint64_t seed, bool brittle) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  World w;
+  const double E = 1.2e9, sigma_t = 1.5e5, tau_c = 2.5e5;
+  for (int k = 0; k < n; ++k) {
+    const double d = 0.002 + 0.003 * U(rng), th = 6.283185307179586 * U(rng);
+    const double strain = (U(rng) - 0.5) * 4e-4;
+    const double xa = U(rng), ya = U(rng);
+    const Index a = w.P.add(xa, ya, 0.5 * d, Material::Mortar, kNone);
+    const Index b = w.P.add(xa + d * (1 + strain) * std::cos(th), ya + d * (1 + strain) * std::sin(th), 0.5 * d,
+                            Material::Mortar, kNone);
+    for (Index p : {a, b}) {
+      w.P.vx[p] = (U(rng) - 0.5) * 2e-6;
+      w.P.vy[p] = (U(rng) - 0.5) * 2e-6;
+      w.P.w[p] = (U(rng) - 0.5) * 2e-3;
+    }
+    ContactStore& C = w.C;
+    C.for_each_field([](const char*, auto& col, unsigned) { col.emplace_back(); });
+    const std::size_t i = C.size() - 1;
+    C.a[i] = a;
+    C.b[i] = b;
+    C.d0[i] = d;
+    C.A[i] = d * 0.8 * (0.5 + U(rng));
+    C.fa[i] = 0.3 + 0.4 * U(rng);
+    const double kn = E * C.A[i] / d, u_pn = sigma_t / E * d, u_ps = tau_c / (0.3 * E) * d;
+    // history around the peaks: below, between peak and ultimate, beyond; some exact zeros
+    C.un[i] = (U(rng) - 0.4) * 4 * u_pn;
+    C.us[i] = (U(rng) - 0.5) * 6 * u_ps;
+    // ultimate opening / slip 2G/σ of table(): a third of the contacts near them, so some
+    // crack on this step, others soften
+    const double u_un = brittle ? u_pn : 2 * 12.0 / sigma_t, u_us = brittle ? u_ps : 2 * 60.0 / tau_c;
+    const bool near = U(rng) < 0.35;
+    C.un_max[i] = std::max(C.un[i], near ? (0.5 + 0.6 * U(rng)) * u_un : U(rng) * 8 * u_pn);
+    C.us_max[i] = std::max(std::abs(C.us[i]), near ? (0.5 + 0.6 * U(rng)) * u_us : U(rng) * 8 * u_ps);
+    if (near && U(rng) < 0.5) C.un[i] = C.un_max[i] * (0.999 + 0.002 * U(rng));
+    const double r = U(rng);
+    C.crack[i] = r < 0.7 ? law::kIntact : r < 0.85 ? law::kCrackTensile : law::kCrackShear;
+    C.Fn[i] = r < 0.05 ? 0.0 : r < 0.08 ? -0.0 : kn * (U(rng) - 0.7) * 3 * u_pn;
+    C.Fs[i] = r < 0.1 ? -0.0 : 0.3 * kn * (U(rng) - 0.5) * 3 * u_ps;
+    if (U(rng) < 0.1) C.Fn[i] = -0.8e6 * C.A[i] * (1 + 0.1 * U(rng));  // at or beyond the cap
+    C.dissipated[i] = U(rng) < 0.5 ? 0.0 : U(rng) * 1e-3;
+    C.type.back() = ContactType::MM;
+  }
+  w.C.batches = {Batch{0, static_cast<Index>(n), 0, 0}};
+  return w;
+}
+
+LawTable table(law::Variant v, bool brittle) {
+  LawTable lt;
+  for (int k = 0; k < kContactTypes; ++k) {
+    lt.params[k] = law::make_params(1.2e9, 0.3, 1.5e5, 2.5e5, 0.6, brittle ? 1e-3 : 12.0, brittle ? 1e-3 : 60.0, 8e5);
+    lt.variant[k] = v;
+  }
+  return lt;
+}
+
+template <class T>
+bool same_bytes(const std::vector<T>& x, const std::vector<T>& y) {
+  return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(T)) == 0;
+}
+
+/// Every column the pair batch writes, bitwise; names the first that differs.
+std::string first_difference(const World& s, const World& v) {
+  const ContactStore &a = s.C, &b = v.C;
+  if (!same_bytes(a.Fn, b.Fn)) return "Fn";
+  if (!same_bytes(a.Fs, b.Fs)) return "Fs";
+  if (!same_bytes(a.un, b.un)) return "un";
+  if (!same_bytes(a.us, b.us)) return "us";
+  if (!same_bytes(a.un_max, b.un_max)) return "un_max";
+  if (!same_bytes(a.us_max, b.us_max)) return "us_max";
+  if (!same_bytes(a.crack, b.crack)) return "crack";
+  if (!same_bytes(a.dissipated, b.dissipated)) return "dissipated";
+  if (!same_bytes(s.P.fx, v.P.fx)) return "fx";
+  if (!same_bytes(s.P.fy, v.P.fy)) return "fy";
+  if (!same_bytes(s.P.mz, v.P.mz)) return "mz";
+  return "";
+}
+
+std::string run_hash(const std::string& variant, const std::vector<std::string>& sets, int threads, int steps,
+                     wide::Mode m) {
+  ModeGuard g;
+  wide::set_mode(m);
+  Threads t(threads);
+  World w = assemble(load_case(case_path(variant), sets));
+  Solver s(w);
+  s.set_parallel(true);
+  for (int i = 0; i < steps; ++i) s.step();
+  return state_hash(w);
+}
+
+const std::vector<std::string> kQuickWall = {
+    "specimen.stone_radius_min=9e-3", "specimen.stone_radius_max=15e-3", "specimen.mortar_radius_min=2.2e-3",
+    "specimen.mortar_radius_max=3.6e-3", "specimen.stone_area_fraction=0.60", "loading.rate=1e-6"};
+
+}  // namespace
+
+TEST(Wide, EveryVariantAndBranchBitwiseTheScalarKernel) {
+  if (!have_avx2()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar path exists";
+  ModeGuard g;
+  for (bool brittle : {false, true})
+    for (law::Variant v : {law::Variant::Elastic, law::Variant::Softening, law::Variant::SofteningCap,
+                           law::Variant::Frictional})
+      for (bool energy : {false, true}) {
+        const World w0 = random_scene(1003, 7 + static_cast<int>(v) + 10 * brittle, brittle);
+        const LawTable lt = table(v, brittle);
+        World ws = w0, wv = w0;
+        for (World* w : {&ws, &wv}) w->dt = 1.0;
+        wide::set_mode(wide::Mode::Scalar);
+        for (int rep = 0; rep < 3; ++rep) pair_forces_omp(ws, lt, energy);  // 3 steps: the history evolves
+        wide::set_mode(wide::Mode::Avx2);
+        for (int rep = 0; rep < 3; ++rep) pair_forces_omp(wv, lt, energy);
+        EXPECT_EQ(first_difference(ws, wv), "") << "variant " << static_cast<int>(v) << ", brittle " << brittle
+                                                 << ", energy " << energy;
+        // the scene reaches the branches it is meant to (else the comparison proves little)
+        if (v == law::Variant::Softening && !energy) {
+          std::size_t cracked_now = 0, clipped = 0;
+          for (std::size_t i = 0; i < w0.C.size(); ++i) {
+            cracked_now += w0.C.crack[i] == law::kIntact && ws.C.crack[i] != law::kIntact;
+            clipped += ws.C.Fn[i] == 0.0;
+          }
+          EXPECT_GT(cracked_now, 10u);
+          EXPECT_GT(clipped, 10u);
+        }
+        if (v == law::Variant::SofteningCap && energy) {
+          std::size_t on_cap = 0;
+          for (std::size_t i = 0; i < ws.C.size(); ++i) on_cap += ws.C.Fn[i] == -8e5 * ws.C.A[i];
+          EXPECT_GT(on_cap, 10u);
+        }
+      }
+}
+
+TEST(Wide, WholeRunsBitwiseTheScalarPath) {
+  if (!have_avx2()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar path exists";
+  struct Scene {
+    std::string variant;
+    std::vector<std::string> sets;
+    int steps;
+  };
+  std::vector<std::string> nc = {"materials.new_contacts=true", "loading.rate=1e-6"};
+  const std::vector<Scene> scenes = {{"walls/urm.toml", kQuickWall, 1500},
+                                     {"walls/l3-sb.toml", kQuickWall, 1500},
+                                     {"quick/tiny.toml", nc, 1500}};
+  for (const Scene& sc : scenes) {
+    const std::string ref = run_hash(sc.variant, sc.sets, 1, sc.steps, wide::Mode::Scalar);
+    EXPECT_EQ(run_hash(sc.variant, sc.sets, 1, sc.steps, wide::Mode::Avx2), ref) << sc.variant << " at 1 thread";
+    EXPECT_EQ(run_hash(sc.variant, sc.sets, 2, sc.steps, wide::Mode::Avx2), ref) << sc.variant << " at 2 threads";
+    EXPECT_NE(run_hash(sc.variant, sc.sets, 1, 0, wide::Mode::Scalar), ref) << sc.variant << ": the run changed nothing";
+  }
+}
