@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "contacts/colouring.hpp"
+#include "core/column.hpp"
 #include "core/field_table.hpp"
 #include "core/types.hpp"
 
@@ -17,11 +18,11 @@ namespace pm2d {
 
 /// History of the contact law (docs/model.md §2.4) as columns: 6 doubles + 1 B = 49 B/contact.
 struct HistoryColumns {
-  std::vector<Real> Fn, Fs;          ///< N; Fn > 0 tension, Fs in the contact's tangent frame
-  std::vector<Real> un, us;          ///< accumulated opening / slip at the contact point, m
-  std::vector<Real> un_max, us_max;  ///< largest opening, largest |slip|
-  std::vector<std::uint8_t> crack;   ///< 0 intact, 1 cracked tensile, 2 cracked shear
-  std::vector<Real> dissipated;      ///< J, cumulative damage/friction work of the contact
+  Column<Real> Fn, Fs;          ///< N; Fn > 0 tension, Fs in the contact's tangent frame
+  Column<Real> un, us;          ///< accumulated opening / slip at the contact point, m
+  Column<Real> un_max, us_max;  ///< largest opening, largest |slip|
+  Column<std::uint8_t> crack;   ///< 0 intact, 1 cracked tensile, 2 cracked shear
+  Column<Real> dissipated;      ///< J, cumulative damage/friction work of the contact
 
   template <class F>
   void for_each_history(F&& f) {
@@ -39,12 +40,12 @@ struct HistoryColumns {
 /// Particle–particle contacts. Per contact: a, b (8 B), A, d0, fa (24 B), type (1 B),
 /// L (8 B, cold) + history (57 B) ≈ 98 B/contact.
 struct ContactStore : HistoryColumns {
-  std::vector<Index> a, b;       ///< particle indices
-  std::vector<Real> A;           ///< A_c = L_c t, m²
-  std::vector<Real> d0;          ///< initial centre distance d, m
-  std::vector<Real> fa;          ///< d_A / d: contact point on the line of centres
-  std::vector<ContactType> type; ///< s–s, m–s, m–m
-  std::vector<Real> L;           ///< L_c, m (cold)
+  Column<Index> a, b;       ///< particle indices
+  Column<Real> A;           ///< A_c = L_c t, m²
+  Column<Real> d0;          ///< initial centre distance d, m
+  Column<Real> fa;          ///< d_A / d: contact point on the line of centres
+  Column<ContactType> type; ///< s–s, m–s, m–m
+  Column<Real> L;           ///< L_c, m (cold)
   std::vector<Batch> batches;    ///< contiguous ranges, in execution order
 
   std::size_t size() const { return a.size(); }
@@ -67,12 +68,12 @@ struct ContactStore : HistoryColumns {
 /// Per contact: p (4 B), wall, type (2 B), A, h0 (16 B), contact point xc, yc (16 B, written by the
 /// kernel for the wall's reaction) + history (57 B) ≈ 94 B/contact.
 struct WallContactStore : HistoryColumns {
-  std::vector<Index> p;                 ///< particle
-  std::vector<std::uint8_t> wall;       ///< index into the wall table of the World
-  std::vector<ContactType> type;        ///< Platen or Plate (selects the law)
-  std::vector<Real> A;                  ///< m²
-  std::vector<Real> h0;                 ///< initial centre-to-surface distance, m
-  std::vector<Real> xc, yc;             ///< current contact point
+  Column<Index> p;                 ///< particle
+  Column<std::uint8_t> wall;       ///< index into the wall table of the World
+  Column<ContactType> type;        ///< Platen or Plate (selects the law)
+  Column<Real> A;                  ///< m²
+  Column<Real> h0;                 ///< initial centre-to-surface distance, m
+  Column<Real> xc, yc;             ///< current contact point
   std::vector<Batch> batches;
 
   std::size_t size() const { return p.size(); }

@@ -19,9 +19,9 @@ enum FieldFlags : unsigned {
 };
 
 /// Apply a permutation to a column: out[i] = in[perm[i]].
-template <class T>
-void permute_column(std::vector<T>& col, std::span<const Index> perm) {
-  std::vector<T> tmp(perm.size());
+template <class T, class A>
+void permute_column(std::vector<T, A>& col, std::span<const Index> perm) {
+  std::vector<T, A> tmp(perm.size());
   for (std::size_t i = 0; i < perm.size(); ++i) tmp[i] = col[static_cast<std::size_t>(perm[i])];
   col.swap(tmp);
 }

@@ -16,8 +16,8 @@ struct Hasher {
     const auto* c = static_cast<const unsigned char*>(p);
     for (std::size_t i = 0; i < n; ++i) { h ^= c[i]; h *= 1099511628211ull; }
   }
-  template <class T>
-  void column(const std::vector<T>& v) { bytes(v.data(), v.size() * sizeof(T)); }
+  template <class T, class A>
+  void column(const std::vector<T, A>& v) { bytes(v.data(), v.size() * sizeof(T)); }
   template <class T>
   void value(const T& v) { bytes(&v, sizeof(T)); }
   std::string hex() const { return fmt::format("{:016x}", h); }

@@ -2,6 +2,7 @@
 // The weighted Delaunay triangulation is CGAL's Regular_triangulation_2 with weights R²;
 // each power cell is clipped by the rectangular specimen domain.
 #pragma once
+#include <span>
 #include <vector>
 
 #include "core/types.hpp"
@@ -35,8 +36,8 @@ struct LaguerreResult {
 };
 
 /// Deterministic for given inputs. Edges shorter than drop_rel × mean edge are dropped.
-LaguerreResult laguerre_contacts(const std::vector<double>& x, const std::vector<double>& y,
-                                 const std::vector<double>& r, double x0, double y0, double x1,
+LaguerreResult laguerre_contacts(std::span<const double> x, std::span<const double> y,
+                                 std::span<const double> r, double x0, double y0, double x1,
                                  double y1, double drop_rel = 1e-3);
 
 }  // namespace pm2d

@@ -71,8 +71,8 @@ void clip(std::vector<PV>& poly, std::vector<PV>& out, double ax, double ay, dou
 
 }  // namespace
 
-LaguerreResult laguerre_contacts(const std::vector<double>& x, const std::vector<double>& y,
-                                 const std::vector<double>& r, double x0, double y0, double x1,
+LaguerreResult laguerre_contacts(std::span<const double> x, std::span<const double> y,
+                                 std::span<const double> r, double x0, double y0, double x1,
                                  double y1, double drop_rel) {
   const std::size_t n = r.size();
   if (x.size() != n || y.size() != n) throw std::invalid_argument("laguerre_contacts: x, y, r sizes differ");

@@ -86,8 +86,8 @@ class ByteWriter {
   }
   void bytes(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }
   void str(std::string_view s) { put<std::uint64_t>(s.size()); bytes(s.data(), s.size()); }
-  template <class T>
-  void vec(const std::vector<T>& v) {
+  template <class T, class A>
+  void vec(const std::vector<T, A>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     put<std::uint64_t>(v.size());
     bytes(v.data(), v.size() * sizeof(T));
@@ -113,10 +113,10 @@ class ByteReader {
     const std::uint64_t n = count(1);
     return std::string(take(n), n);
   }
-  template <class T>
-  std::vector<T> vec() {
+  template <class T, class A = std::allocator<T>>
+  std::vector<T, A> vec() {
     const std::uint64_t n = count(sizeof(T));
-    std::vector<T> v(n);
+    std::vector<T, A> v(n);
     if (n) std::memcpy(v.data(), take(n * sizeof(T)), n * sizeof(T));
     return v;
   }

@@ -14,6 +14,7 @@
 #pragma once
 #include <vector>
 
+#include "core/column.hpp"
 #include "core/field_table.hpp"
 #include "core/types.hpp"
 
@@ -21,12 +22,12 @@ namespace pm2d {
 
 struct ParticleStore {
   // hot
-  std::vector<Real> x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I;
+  Column<Real> x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I;
   // cold
-  std::vector<Real> r, x0, y0, m, I, k_t, k_th, e_damp;
-  std::vector<Material> material;
-  std::vector<Index> stone;  ///< stone id, −1 for mortar
-  std::vector<Index> id;     ///< stable id
+  Column<Real> r, x0, y0, m, I, k_t, k_th, e_damp;
+  Column<Material> material;
+  Column<Index> stone;  ///< stone id, −1 for mortar
+  Column<Index> id;     ///< stable id
 
   std::size_t size() const { return x.size(); }
 

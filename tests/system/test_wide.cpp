@@ -89,9 +89,9 @@ LawTable table(law::Variant v, bool brittle) {
   return lt;
 }
 
-template <class T>
-bool same_bytes(const std::vector<T>& x, const std::vector<T>& y) {
-  return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(T)) == 0;
+template <class V>
+bool same_bytes(const V& x, const V& y) {
+  return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
 }
 
 /// Every column the pair batch writes, bitwise; names the first that differs.

@@ -241,8 +241,8 @@ void NewContacts::rebuild(const World& w) {
   };
   merge(pairs, f.pairs, false);
   merge(walls, f.walls, true);
-  x_ref = P.x;
-  y_ref = P.y;
+  x_ref.assign(P.x.begin(), P.x.end());
+  y_ref.assign(P.y.begin(), P.y.end());
   wall_X_ref.clear();
   wall_phi_ref.clear();
   for (std::size_t k = 0; k < platen_count(w); ++k) {
@@ -379,7 +379,7 @@ void NewContacts::summary(const World&, JsonObject& j) const {
 void NewContacts::vtk(const World& w, const std::string& dir, const std::string& tag,
                       std::vector<VtkFile>& files) const {
   const ParticleStore& P = w.P;
-  std::vector<double> px(P.x), py(P.y), fn, ft;
+  std::vector<double> px(P.x.begin(), P.x.end()), py(P.y.begin(), P.y.end()), fn, ft;
   std::vector<std::int32_t> conn;
   std::vector<std::uint8_t> kind;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
