@@ -8,6 +8,7 @@
 
 #include "core/build_info.hpp"
 #include "driver/mechanism.hpp"
+#include "forces/pair_wide.hpp"
 #include "io/case_file.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
@@ -230,6 +231,7 @@ void RunOutputs::summary(World& w, const Solver& s, const CurveRecorder& rec, co
   j.set("contact_updates_per_s", step_seconds > 0 ? updates / step_seconds : 0.0);
   j.set("state_hash", state_hash(w));
   j.set("threads", threads);
+  j.set("pair_kernel", wide::mode_name(wide::mode()));  // avx2 or scalar: bitwise the same results
   build_keys(j);
   if (!rec.points().empty()) {
     const Monitor& m = rec.points().back().m;
