@@ -94,4 +94,31 @@ std::string keys_markdown() {
   return out;
 }
 
+std::string case_template() {
+  const Case defaults;
+  std::string out;
+  out += "# A pm2d case to start from (`pm2d template > my-wall.toml`). Every key is here, commented\n";
+  out += "# out at its default: uncomment and change what your specimen needs; a key left commented\n";
+  out += "# takes its default, so this file as it is runs the default case (a rectangle of one\n";
+  out += "# material: specimen.kind = \"wall\" makes a rubble wall). Each key's meaning, type and\n";
+  out += "# range are above it; the model behind them: docs/model.md; every key: docs/keys.md.\n";
+  out += "# A case can also start from another and change a few keys: base = \"other.toml\" (top\n";
+  out += "# line), e.g. base = \"cases/walls/urm.toml\" for the full unreinforced wall.\n";
+  std::string_view table;
+  bool first = true;
+  for (const KeyInfo& k : case_schema()) {
+    const std::string_view t = table_of(k.key);
+    if (first || t != table) {
+      out += fmt::format("\n[{}]\n", t);
+      table = t;
+      first = false;
+    }
+    std::string range = allowed(k);
+    std::erase(range, '`');
+    out += fmt::format("# {} ({}; {})\n", k.doc, key_type_name(k.type), range);
+    out += fmt::format("# {} = {}\n", k.key.substr(t.size() + (t.empty() ? 0 : 1)), format_key(defaults, k.key));
+  }
+  return out;
+}
+
 }  // namespace pm2d

@@ -70,6 +70,8 @@ int main(int argc, char** argv) {
   resolve->add_option("--set", sets, "override a case key");
 
   auto* keys = app.add_subcommand("keys", "print the case-key reference (markdown, docs/keys.md)");
+  auto* tmpl = app.add_subcommand("template", "print a case file to start from: every key commented out at its "
+                                              "default, with its meaning and range");
   auto* gen = app.add_subcommand("generate", "build the assembly only (VTK + stats)");
   gen->add_option("case", case_path, "case file (TOML)")->required();
   gen->add_option("--out", out_dir, "output folder")->required();
@@ -91,6 +93,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*keys) return (std::cout << keys_markdown()).flush() ? kExitCompleted : kExitBadInput;
+    if (*tmpl) return (std::cout << case_template()).flush() ? kExitCompleted : kExitBadInput;
     if (*inspect) return inspect_checkpoint_file(ckpt_file);
     if (*resume) {
       RunOptions opt;

@@ -9,6 +9,12 @@
 #include <sstream>
 #include <string>
 
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <set>
+#include <unistd.h>
+
 #include "io/case_file.hpp"
 
 namespace {
@@ -22,9 +28,9 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-/// stdout of `pm2d keys`; EXIT receives its exit status.
-std::string pm2d_keys(int& exit) {
-  const std::string cmd = std::string("'") + PM2D_BINARY + "' keys";
+/// stdout of `pm2d SUB` (keys, template); EXIT receives its exit status.
+std::string pm2d_keys(int& exit, const char* sub = "keys") {
+  const std::string cmd = std::string("'") + PM2D_BINARY + "' " + sub;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) {
     exit = -1;
@@ -69,6 +75,44 @@ TEST(DocsKeys, EverySchemaKeyIsDocumented) {
     const std::string row = "| `" + std::string(k.key) + "` |";
     EXPECT_NE(docs.find(row), std::string::npos) << "key " << k.key << " has no row in docs/keys.md";
   }
+}
+
+// `pm2d template`: every schema key once, under its table, commented out at its default; the
+// file as printed is a valid case equal to the defaults, and so is the file with every key
+// line uncommented (so each line is valid TOML, in the right table, at the default).
+TEST(DocsKeys, TemplateHasEveryKeyAtItsDefault) {
+  int exit = 0;
+  const std::string text = pm2d_keys(exit, "template");
+  ASSERT_EQ(exit, 0) << "pm2d template failed";
+  std::set<std::string> schema;
+  for (const pm2d::KeyInfo& k : pm2d::case_schema()) schema.insert(std::string(k.key));
+  std::istringstream in(text);
+  std::string line, table, uncommented;
+  std::map<std::string, int> seen;
+  const std::regex header(R"(\[([A-Za-z0-9_.]+)\])"), key_line(R"(# ([A-Za-z_][A-Za-z0-9_]*) = .*)");
+  std::smatch m;
+  while (std::getline(in, line)) {
+    if (std::regex_match(line, m, header)) table = m[1].str();
+    if (std::regex_match(line, m, key_line) && schema.count(table + "." + m[1].str())) {
+      ++seen[table + "." + m[1].str()];
+      line = line.substr(2);
+    }
+    uncommented += line + "\n";
+  }
+  for (const std::string& k : schema) EXPECT_EQ(seen[k], 1) << k << " in pm2d template";
+  const auto dir = std::filesystem::temp_directory_path() / ("pm2d-template-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const auto& [name, body] : {std::pair{"as-printed.toml", text}, std::pair{"uncommented.toml", uncommented}}) {
+    const auto path = dir / name;
+    std::ofstream(path) << body;
+    pm2d::Case c;
+    ASSERT_NO_THROW(c = pm2d::load_case(path.string())) << name;
+    pm2d::Case defaults;
+    defaults.run.name = path.stem().string();  // an empty run.name is the file's stem
+    EXPECT_TRUE(pm2d::diff_cases(c, defaults).empty()) << name << ": differs from the defaults in "
+                                                       << pm2d::diff_cases(c, defaults).front();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
