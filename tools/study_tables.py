@@ -113,13 +113,28 @@ def csv_header():
     return [k for k, _ in COLUMNS] + extra
 
 
+# summary.csv's text columns; every other column holds a number, true/false, or nothing
+CSV_TEXT = {"name", "status", "layout", "bond", "plates", "bar_max_abs_stress_MPa", "commit"}
+
+
+def csv_cell(key, text):
+    """A CSV cell: a value the run does not have ('-', 'not recorded') is an empty cell, and
+    so is one that could not be computed ('n/a …') in a numeric column, so a reader (pandas,
+    a spreadsheet) gets numbers and NaN, not strings; summary.md keeps the reason."""
+    if text in ("-", "not recorded") or (key not in CSV_TEXT and text.startswith("n/a")):
+        return ""
+    return text
+
+
 def write_summary(out, rows):
     rows = [r for r in rows if r is not None]
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(csv_header())
+    hdr = csv_header()
+    w.writerow(hdr)
     for r in rows:
-        w.writerow([cell(r, k, md=False) for k, _ in COLUMNS] + bar_level_cells(r))
+        cells = [cell(r, k, md=False) for k, _ in COLUMNS] + bar_level_cells(r)
+        w.writerow([csv_cell(k, c) for k, c in zip(hdr, cells)])
     write_atomic(os.path.join(out, "summary.csv"), buf.getvalue())
     text = markdown_table(rows)
     write_atomic(os.path.join(out, "summary.md"), text)

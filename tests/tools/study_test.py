@@ -133,7 +133,17 @@ expected_cols = ["name", "status", "layout", "bond", "plates", "d_mm", "peak_str
 header = list(table[0].keys()) if table else []
 check(all(c in header for c in expected_cols), f"summary.csv has the docs/cases.md §2 columns "
       f"(missing: {[c for c in expected_cols if c not in header]})")
-check(all(v not in ("", None) for t in table for v in t.values()), "summary.csv: every cell filled")
+# every row has every column; a cell is empty only where the run has no such value (urm: the
+# bar columns, and E when its short run has too few points for the fit; l2-sb: its third bar
+# level), summary.md saying why
+blank = {t["name"]: sorted(k for k, v in t.items() if v == "") for t in table}
+urm_fit = (jload(os.path.join(A, "urm", "summary.json")) or {}).get("fit_points", 0) if os.path.exists(
+    os.path.join(A, "urm", "summary.json")) else 0
+check(all(v is not None for t in table for v in t.values())
+      and all(k in ("layout", "bond", "plates", "d_mm", "bar_max_abs_stress_MPa") or k.startswith("bar_level")
+              or (k == "E_initial_GPa" and urm_fit < 2) for k in blank.get("urm", []))
+      and blank.get("l2-sb", []) == ["bar_level3_height_m", "bar_level3_max_abs_stress_MPa"],
+      f"summary.csv: every column in every row, empty cells only where a run has no such value ({blank})")
 for t in table:
     n, s = t["name"], S.get(t["name"])
     if s is None:
@@ -173,8 +183,8 @@ for t in table:
           and close(num(t["ductility"]), num(t["disp_80_mm"]) / s["disp_at_peak_mm"], 1e-9),
           f"{n}: δ80 {t['disp_80_mm']} and ductility {t['ductility']}")
     if n == "urm":
-        check(t["layout"] == "-" and t["bar_max_abs_stress_MPa"] == "-" and t["bar_level1_max_abs_stress_MPa"] == "-",
-              "urm: no bar columns")
+        check(t["layout"] == "" and t["bar_max_abs_stress_MPa"] == "" and t["bar_level1_max_abs_stress_MPa"] == "",
+              "urm: no bar columns (empty cells)")
     else:
         check((t["layout"], t["bond"], t["plates"], num(t["d_mm"])) == ("L2", "strong", "yes", 12.0),
               f"l2-sb: layout {t['layout']}, bond {t['bond']}, plates {t['plates']}, d {t['d_mm']}")
@@ -186,7 +196,12 @@ for t in table:
                   and close(num(t[f"bar_level{lev}_height_m"]), h),
                   f"l2-sb: bar level {lev} at {h} m, largest mid-span stress {t[f'bar_level{lev}_max_abs_stress_MPa']}"
                   f" = bars.csv {m}")
-        check(t["bar_level3_max_abs_stress_MPa"] == "-", "l2-sb: no third bar level")
+        check(t["bar_level3_max_abs_stress_MPa"] == "", "l2-sb: no third bar level (an empty cell)")
+    # every column but the text ones holds a number, true/false or nothing (pandas reads floats)
+    import study_tables  # noqa: E402
+    bad = [(k, v) for k, v in t.items() if k not in study_tables.CSV_TEXT and v not in ("", "true", "false")
+           and not re.fullmatch(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|nan|inf", v)]
+    check(not bad, f"{n}: summary.csv numeric columns hold numbers or nothing ({bad[:3]})")
 md = open(os.path.join(A, "summary.md")).read().splitlines()
 mrows = [ln for ln in md if ln.startswith("| ") and not ln.startswith("| run ")]
 hdr = next((ln for ln in md if ln.startswith("| run ")), "")
