@@ -61,6 +61,20 @@ std::string_view table_of(std::string_view key) {
   return p == std::string_view::npos ? std::string_view{} : key.substr(0, p);
 }
 
+/// The schema's keys in order, with TABLE(t) called before the first key of each TOML table.
+template <class Table, class Key>
+void by_table(Table&& table_fn, Key&& key_fn) {
+  std::string_view table;
+  bool first = true;
+  for (const KeyInfo& k : case_schema()) {
+    const std::string_view t = table_of(k.key);
+    if (first || t != table) table_fn(t);
+    table = t;
+    first = false;
+    key_fn(k, t);
+  }
+}
+
 }  // namespace
 
 std::string keys_markdown() {
@@ -78,19 +92,15 @@ std::string keys_markdown() {
   out += "Default: the value a case that does not set the key gets, as `case.resolved.toml` writes\n";
   out += "it (`run.name` empty means the case file's stem). Range: `[a, b]` inclusive, `(a, b)`\n";
   out += "exclusive; for lists, of each element.\n";
-  std::string_view table;
-  bool first = true;
-  for (const KeyInfo& k : case_schema()) {
-    const std::string_view t = table_of(k.key);
-    if (first || t != table) {
-      out += fmt::format("\n## [{}]\n\n", t);
-      out += "| key | type | default | range | meaning |\n|---|---|---|---|---|\n";
-      table = t;
-      first = false;
-    }
-    out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", k.key, key_type_name(k.type),
-                       cell(format_key(defaults, k.key)), cell(allowed(k)), cell(k.doc));
-  }
+  by_table(
+      [&](std::string_view t) {
+        out += fmt::format("\n## [{}]\n\n", t);
+        out += "| key | type | default | range | meaning |\n|---|---|---|---|---|\n";
+      },
+      [&](const KeyInfo& k, std::string_view) {
+        out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", k.key, key_type_name(k.type),
+                           cell(format_key(defaults, k.key)), cell(allowed(k)), cell(k.doc));
+      });
   return out;
 }
 
@@ -104,20 +114,14 @@ std::string case_template() {
   out += "# range are above it; the model behind them: docs/model.md; every key: docs/keys.md.\n";
   out += "# A case can also start from another and change a few keys: base = \"other.toml\" (top\n";
   out += "# line), e.g. base = \"cases/walls/urm.toml\" for the full unreinforced wall.\n";
-  std::string_view table;
-  bool first = true;
-  for (const KeyInfo& k : case_schema()) {
-    const std::string_view t = table_of(k.key);
-    if (first || t != table) {
-      out += fmt::format("\n[{}]\n", t);
-      table = t;
-      first = false;
-    }
-    std::string range = allowed(k);
-    std::erase(range, '`');
-    out += fmt::format("# {} ({}; {})\n", k.doc, key_type_name(k.type), range);
-    out += fmt::format("# {} = {}\n", k.key.substr(t.size() + (t.empty() ? 0 : 1)), format_key(defaults, k.key));
-  }
+  by_table([&](std::string_view t) { out += fmt::format("\n[{}]\n", t); },
+           [&](const KeyInfo& k, std::string_view t) {
+             std::string range = allowed(k);
+             std::erase(range, '`');
+             out += fmt::format("# {} ({}; {})\n", k.doc, key_type_name(k.type), range);
+             out += fmt::format("# {} = {}\n", k.key.substr(t.size() + (t.empty() ? 0 : 1)),
+                                format_key(defaults, k.key));
+           });
   return out;
 }
 
