@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "checkpoint_bytes.hpp"
 #include "fuzz.hpp"
 #include "io/checkpoint.hpp"
 #include "solver/solver.hpp"
@@ -47,20 +48,7 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-std::uint32_t crc(const std::string& s, std::size_t at, std::size_t n) {
-  return static_cast<std::uint32_t>(
-      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(s.data() + at), static_cast<uInt>(n)));
-}
-template <class T>
-T load(const std::string& s, std::size_t at) {
-  T v;
-  std::memcpy(&v, s.data() + at, sizeof(T));
-  return v;
-}
-template <class T>
-void store(std::string& s, std::size_t at, T v) {
-  std::memcpy(s.data() + at, &v, sizeof(T));
-}
+using namespace pm2d::ckpt_bytes;  // crc, load, store
 
 /// Makes B's crcs match its content (format: src/io/checkpoint.hpp) as far as its framing can
 /// be followed: the 32 header bytes, then per section the payload and the section header.

@@ -30,6 +30,7 @@
 
 #include <fmt/format.h>
 
+#include "fuzz/checkpoint_bytes.hpp"
 #include "support.hpp"
 
 using namespace pm2d::testing;
@@ -243,20 +244,7 @@ TEST_F(Robustness, MutatedCaseFilesNeverCrash) {
 
 // --- (b) corrupted checkpoints ---------------------------------------------------------------
 
-std::uint32_t crc(const std::string& s, std::size_t at, std::size_t n) {
-  return static_cast<std::uint32_t>(
-      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(s.data() + at), static_cast<uInt>(n)));
-}
-template <class T>
-T load(const std::string& s, std::size_t at) {
-  T v;
-  std::memcpy(&v, s.data() + at, sizeof(T));
-  return v;
-}
-template <class T>
-void store(std::string& s, std::size_t at, T v) {
-  std::memcpy(s.data() + at, &v, sizeof(T));
-}
+using namespace pm2d::ckpt_bytes;  // crc, load, store
 
 /// A checkpoint taken apart (format of src/io/checkpoint.hpp): the 32 header bytes before
 /// their crc, and each section's tag and payload.
