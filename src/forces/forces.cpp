@@ -33,9 +33,7 @@ void wall_kinematics(const World& w, std::vector<WallKin>& out) {
 
 namespace {
 
-// `barrier` is false for a batch followed by another batch of the same colour: batches of one
-// colour never share a particle whatever their type, so only the colour's last batch needs
-// the barrier (one per colour instead of one per batch).
+/// The columns the wide kernel reads and writes, as raw pointers (taken once per pair pass).
 wide::PairColumns pair_columns(World& w) {
   ParticleStore& P = w.P;
   ContactStore& C = w.C;
@@ -61,6 +59,9 @@ void pair_batch_wide(World& w, const wide::PairColumns& cols, const law::Params&
   }
 }
 
+// `barrier` is false for a batch followed by another batch of the same colour: batches of one
+// colour never share a particle whatever their type, so only the colour's last batch needs
+// the barrier (one per colour instead of one per batch).
 template <law::Variant V, bool E>
 void pair_batch(World& w, const wide::PairColumns& cols, const law::Params& prm, const Batch& bt, bool barrier) {
   if (!bt.serial() && wide::mode() == wide::Mode::Avx2) {
