@@ -16,6 +16,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ std::vector<std::string> dictionary();
 const char* name();
 /// What the inputs run so far did (accepted / refused counts), for the driver's last line.
 std::string summary();
+
+/// The whole content of a file ("" when it cannot be read).
+std::string slurp(const std::filesystem::path& p);
 
 /// A temporary folder of this process, in /dev/shm when there is one (created on first use,
 /// removed at exit).

@@ -30,12 +30,7 @@ namespace {
 fs::path g_dir;  // <scratch>/d/sub
 long g_accepted = 0, g_refused = 0;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using pm2d::fuzz::slurp;
 
 void spit(const fs::path& p, const std::string& s) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);

@@ -41,12 +41,7 @@ namespace {
 
 long g_accepted = 0, g_refused = 0, g_stepped = 0;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using pm2d::fuzz::slurp;
 
 using namespace pm2d::ckpt_bytes;  // crc, load, store
 

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "fuzz.hpp"
@@ -81,6 +82,13 @@ void export_if_asked() {
     std::printf("%s: dictionary of %zu tokens written to %s\n", name(), dictionary().size(), file);
     std::exit(0);
   }
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace pm2d::fuzz

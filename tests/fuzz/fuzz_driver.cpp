@@ -135,12 +135,7 @@ void on_crash(int sig) {
   ::raise(sig);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using pm2d::fuzz::slurp;
 
 }  // namespace
 

@@ -27,12 +27,7 @@ constexpr double kW = 0.40, kH = 1.20;
 fs::path g_file;
 long g_accepted = 0, g_refused = 0;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using pm2d::fuzz::slurp;
 
 }  // namespace
 
