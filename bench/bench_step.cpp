@@ -8,7 +8,7 @@
 //   BM_StepScalar/<threads>       BM_Step with the pair batches on the scalar kernel (the wide
 //                                 batches' gain, src/forces/pair_wide.hpp; PM2D_SIMD=avx2
 //                                 in the environment gives the four-lane path instead of eight)
-//   BM_Kernel/<variant>           the pair loop only, 1 thread, one law variant for all contacts
+//   BM_Kernel/<variant>           the zero pass and the pair loop, 1 thread, one law variant for all contacts
 //   BM_KernelScalar/<variant>     the same on the scalar kernel
 //   BM_Atomics/<threads>          alternative: uncoloured loop with `omp atomic` accumulation
 //   BM_ThreadBuffers/<threads>    alternative: uncoloured loop into per-thread force buffers,
@@ -148,7 +148,10 @@ void kernel(benchmark::State& st, wide::Mode m) {
   LawTable lt = s.laws();
   const auto v = static_cast<law::Variant>(st.range(0));
   for (auto& x : lt.variant) x = v;
-  for (auto _ : st) pair_forces_omp(w, lt, true);
+  for (auto _ : st) {
+    zero_forces_omp(w);
+    pair_forces_omp(w, lt, true);
+  }
   st.counters["ns/contact"] = benchmark::Counter(static_cast<double>(w.C.size()),
                                                  benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.SetLabel(v == law::Variant::Elastic ? "elastic" : v == law::Variant::Softening ? "softening"

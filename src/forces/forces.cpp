@@ -37,9 +37,20 @@ namespace {
 wide::PairColumns pair_columns(World& w) {
   ParticleStore& P = w.P;
   ContactStore& C = w.C;
-  return {P.x.data(), P.y.data(), P.vx.data(), P.vy.data(), P.w.data(), P.fx.data(), P.fy.data(), P.mz.data(),
+  return {P.x.data(), P.y.data(), P.vx.data(), P.vy.data(), P.w.data(), reinterpret_cast<Real*>(P.pair_sums.data()),
           C.a.data(), C.b.data(), C.fa.data(), C.A.data(), C.d0.data(), C.Fn.data(), C.Fs.data(), C.un.data(),
           C.us.data(), C.un_max.data(), C.us_max.data(), C.dissipated.data(), C.crack.data()};
+}
+
+/// A contact of the wide path's remainder or of a serial batch: the scalar kernel, its forces
+/// added to the force-sum records as the wide blocks add theirs (pair_apply's operations).
+template <law::Variant V, bool E>
+void pair_one_sums(World& w, const law::Params& prm, Index i) {
+  const PairOut o = pair_eval<V, E>(w.P, w.C, prm, i, w.dt);
+  ForceSums& A = w.P.pair_sums[w.C.a[i]];
+  ForceSums& B = w.P.pair_sums[w.C.b[i]];
+  A.x += o.F.x; A.y += o.F.y; A.z += o.mA;
+  B.x -= o.F.x; B.y -= o.F.y; B.z += o.mB;
 }
 
 // The wide path: each thread takes the share of whole blocks (of lanes(mode()) contacts) that
@@ -54,7 +65,7 @@ void pair_batch_wide(World& w, const wide::PairColumns& cols, const law::Params&
   const Index hi = bt.begin + W * static_cast<Index>(static_cast<std::int64_t>(blocks) * (t + 1) / nt);
   wide::pair_range_wide<V, E>(cols, prm, lo, hi, w.dt);
   if (t == nt - 1)
-    for (Index i = bt.begin + W * blocks; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
+    for (Index i = bt.begin + W * blocks; i < bt.end; ++i) pair_one_sums<V, E>(w, prm, i);
   if (barrier) {
 #pragma omp barrier
   }
@@ -65,8 +76,13 @@ void pair_batch_wide(World& w, const wide::PairColumns& cols, const law::Params&
 // the barrier (one per colour instead of one per batch).
 template <law::Variant V, bool E>
 void pair_batch(World& w, const wide::PairColumns& cols, const law::Params& prm, const Batch& bt, bool barrier) {
-  if (!bt.serial() && wide::mode() != wide::Mode::Scalar) {
-    pair_batch_wide<V, E>(w, cols, prm, bt, barrier);
+  if (wide::mode() != wide::Mode::Scalar) {
+    if (!bt.serial()) {
+      pair_batch_wide<V, E>(w, cols, prm, bt, barrier);
+    } else {
+#pragma omp single
+      for (Index i = bt.begin; i < bt.end; ++i) pair_one_sums<V, E>(w, prm, i);
+    }
   } else if (bt.serial()) {
 #pragma omp single
     for (Index i = bt.begin; i < bt.end; ++i) pair_one<V, E>(w.P, w.C, prm, i, w.dt);
@@ -95,12 +111,27 @@ void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch
 void zero_forces_omp(World& w) {
   ParticleStore& P = w.P;
   const Index n = static_cast<Index>(P.size());
+  if (wide::mode() != wide::Mode::Scalar) {
 #pragma omp for schedule(static)
-  for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; }
+    for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; P.pair_sums[i] = ForceSums{}; }
+  } else {
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; }
+  }
 }
 
+// On the wide path the pass sums each particle's forces in its 32-byte record of P.pair_sums
+// (zeroed by zero_forces_omp; one 256-bit add per particle and contact instead of three
+// scalar ones) and then adds the records to fx, fy, mz. Bitwise the scalar path: a record
+// starts at +0 and takes the particle's contacts in the scalar loop's order, so it ends with
+// the bits the scalar loop would add to a zeroed fx; the pass comes first after
+// zero_forces_omp in a step, and (+0) + r = r for any sum r that starts from +0 (it is never
+// −0). So the pass must follow zero_forces_omp (as in Solver::step).
 void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   const std::vector<Batch>& B = w.C.batches;
+  ParticleStore& P = w.P;
+  const Index n = static_cast<Index>(P.size());
+  const bool sums = wide::mode() != wide::Mode::Scalar;
   const wide::PairColumns cols = pair_columns(w);
   for (std::size_t k = 0; k < B.size(); ++k) {
     const Batch& bt = B[k];
@@ -108,6 +139,13 @@ void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
     with_variant(lt.variant[bt.key], energy, [&](auto vtag, auto etag) {
       pair_batch<decltype(vtag)::value, decltype(etag)::value>(w, cols, lt.params[bt.key], bt, barrier);
     });
+  }
+  if (sums) {
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const ForceSums& r = P.pair_sums[i];
+      P.fx[i] += r.x; P.fy[i] += r.y; P.mz[i] += r.z;
+    }
   }
 }
 

@@ -94,6 +94,20 @@ struct L {
   PM2D_LANE vd gather(const Real* base, index i) {
     return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, i, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
   }
+  /// adds (x_l, y_l, z_l) to the force-sum record (4 doubles) of particle idx[l], l = 0..3;
+  /// the record's spare lane gets z_l too (never read)
+  PM2D_LANE void add_sums(Real* sums, const Index* idx, vd x, vd y, vd z) {
+    const __m256d t0 = _mm256_unpacklo_pd(x, y), t1 = _mm256_unpackhi_pd(x, y);  // (x0 y0 x2 y2), (x1 y1 x3 y3)
+    const __m256d u0 = _mm256_unpacklo_pd(z, z), u1 = _mm256_unpackhi_pd(z, z);  // (z0 z0 z2 z2), (z1 z1 z3 z3)
+    add_record(sums, idx[0], _mm256_permute2f128_pd(t0, u0, 0x20));
+    add_record(sums, idx[1], _mm256_permute2f128_pd(t1, u1, 0x20));
+    add_record(sums, idx[2], _mm256_permute2f128_pd(t0, u0, 0x31));
+    add_record(sums, idx[3], _mm256_permute2f128_pd(t1, u1, 0x31));
+  }
+  PM2D_LANE void add_record(Real* sums, Index k, __m256d r) {
+    Real* q = sums + 4 * static_cast<std::ptrdiff_t>(k);
+    _mm256_store_pd(q, _mm256_add_pd(_mm256_load_pd(q), r));
+  }
   /// crack bytes of four contacts → lanes that are intact (crack == 0)
   PM2D_LANE mask intact(const std::uint8_t* crack) {
     std::int32_t c4;
@@ -117,7 +131,7 @@ struct L {
   using mask = __mmask8;
   using index = __m256i;
   PM2D_LANE __m512d bitwise(__m512i v) { return _mm512_castsi512_pd(v); }
-  // sqrt, min, max, gather and widening in their all-lanes masked forms (the plain ones trip GCC 12's
+  // sqrt, min, max, gather, widening, unpack and extract in their all-lanes masked forms (the plain ones trip GCC 12's
   // -Wmaybe-uninitialized: they are written with an undefined pass-through)
   PM2D_LANE vd set1(double x) { return _mm512_set1_pd(x); }
   PM2D_LANE vd zero() { return _mm512_setzero_pd(); }
@@ -147,6 +161,28 @@ struct L {
   PM2D_LANE vd sel(mask m, vd yes, vd no) { return _mm512_mask_blend_pd(m, no, yes); }
   PM2D_LANE index load_index(const Index* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
   PM2D_LANE vd gather(const Real* base, index i) { return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, i, base, 8); }
+  /// adds (x_l, y_l, z_l) to the force-sum record (4 doubles) of particle idx[l], l = 0..7:
+  /// the lanes transposed into four registers of two records each; the spare lane gets z_l
+  PM2D_LANE void add_sums(Real* sums, const Index* idx, vd x, vd y, vd z) {
+    const __m512d t0 = _mm512_maskz_unpacklo_pd(0xFF, x, y), t1 = _mm512_maskz_unpackhi_pd(0xFF, x, y);  // (x0 y0 x2 y2 …), (x1 y1 x3 y3 …)
+    const __m512d u0 = _mm512_maskz_unpacklo_pd(0xFF, z, z), u1 = _mm512_maskz_unpackhi_pd(0xFF, z, z);  // (z0 z0 z2 z2 …), (z1 z1 z3 z3 …)
+    // records of lanes (0, 2) and (4, 6) from t0, u0; of (1, 3) and (5, 7) from t1, u1
+    const __m512i lo = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+    const __m512d r02 = _mm512_permutex2var_pd(t0, lo, u0), r46 = _mm512_permutex2var_pd(t0, hi, u0);
+    const __m512d r13 = _mm512_permutex2var_pd(t1, lo, u1), r57 = _mm512_permutex2var_pd(t1, hi, u1);
+    add_record(sums, idx[0], _mm512_maskz_extractf64x4_pd(0xF, r02, 0));
+    add_record(sums, idx[2], _mm512_maskz_extractf64x4_pd(0xF, r02, 1));
+    add_record(sums, idx[1], _mm512_maskz_extractf64x4_pd(0xF, r13, 0));
+    add_record(sums, idx[3], _mm512_maskz_extractf64x4_pd(0xF, r13, 1));
+    add_record(sums, idx[4], _mm512_maskz_extractf64x4_pd(0xF, r46, 0));
+    add_record(sums, idx[6], _mm512_maskz_extractf64x4_pd(0xF, r46, 1));
+    add_record(sums, idx[5], _mm512_maskz_extractf64x4_pd(0xF, r57, 0));
+    add_record(sums, idx[7], _mm512_maskz_extractf64x4_pd(0xF, r57, 1));
+  }
+  PM2D_LANE void add_record(Real* sums, Index k, __m256d r) {
+    Real* q = sums + 4 * static_cast<std::ptrdiff_t>(k);
+    _mm256_store_pd(q, _mm256_add_pd(_mm256_load_pd(q), r));
+  }
   /// crack bytes of eight contacts → lanes that are intact (crack == 0)
   PM2D_LANE mask intact(const std::uint8_t* crack) {
     std::int64_t c8;

@@ -37,10 +37,11 @@ const char* mode_name(Mode m);
 /// Contacts per wide block (8 for AVX-512, 4 for AVX2; 1 for the scalar path).
 int lanes(Mode m);
 
-/// The columns one pair batch reads and writes (raw pointers into the stores).
+/// The columns one pair batch reads and writes (raw pointers into the stores). The forces go
+/// to `sums`, one 32-byte record (x, y, moment, spare) per particle, zeroed before the pass.
 struct PairColumns {
   const Real *x, *y, *vx, *vy, *w;
-  Real *fx, *fy, *mz;
+  Real* sums;
   const Index *a, *b;
   const Real *fa, *A, *d0;
   Real *Fn, *Fs, *un, *us, *un_max, *us_max, *dissipated;

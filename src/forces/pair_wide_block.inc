@@ -112,16 +112,10 @@ void block(const PairColumns& c, const law::Params& p, Index i, vd dt) {
   const vd Fy = L::add(L::mul(Fn, ny), L::mul(Fs, ty));
   const vd mA = L::sub(L::mul(rAx, Fy), L::mul(rAy, Fx));
   const vd mB = L::neg(L::sub(L::mul(rBx, Fy), L::mul(rBy, Fx)));
-  alignas(64) Real fx[W], fy[W], ma[W], mb[W];
-  L::store(fx, Fx);
-  L::store(fy, Fy);
-  L::store(ma, mA);
-  L::store(mb, mB);
-  for (int l = 0; l < W; ++l) {
-    const Index a = c.a[i + l], b = c.b[i + l];
-    c.fx[a] += fx[l]; c.fy[a] += fy[l]; c.mz[a] += ma[l];
-    c.fx[b] -= fx[l]; c.fy[b] -= fy[l]; c.mz[b] += mb[l];
-  }
+  // pair_apply: fx[a] += Fx, fy[a] += Fy, mz[a] += mA, fx[b] −= Fx, fy[b] −= Fy, mz[b] += mB,
+  // as x + (−y), which IEEE 754 defines x − y to be; one record add per particle
+  L::add_sums(c.sums, c.a + i, Fx, Fy, mA);
+  L::add_sums(c.sums, c.b + i, L::neg(Fx), L::neg(Fy), mB);
 }
 
 template <law::Variant V, bool E>

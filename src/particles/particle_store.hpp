@@ -8,6 +8,8 @@
 //   balance is thread-count independent), material (1 B), stone id (4 B), stable id (4 B)
 //   = 8 doubles + 9 B = 73 B/particle.
 // Total ≈ 161 B/particle.
+// Scratch: pair_sums, the force sums of the wide pair pass (32 B/particle; src/forces/forces.cpp),
+//   not state: neither checkpointed nor hashed.
 //
 // Particle indices are the storage order; `id` is the stable id given at generation, kept
 // through the spatial reordering (src/particles/ordering.*) so outputs can refer to it.
@@ -20,6 +22,13 @@
 
 namespace pm2d {
 
+/// One particle's force sums as a 32-byte record (x, y, the moment, a spare lane): the wide
+/// pair pass adds a contact's three sums to it with one 256-bit add (forces.cpp).
+struct alignas(32) ForceSums {
+  Real x = 0, y = 0, z = 0, spare = 0;
+};
+static_assert(sizeof(ForceSums) == 4 * sizeof(Real), "the wide kernel addresses the records as 4 doubles each");
+
 struct ParticleStore {
   // hot
   Column<Real> x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I;
@@ -28,6 +37,8 @@ struct ParticleStore {
   Column<Material> material;
   Column<Index> stone;  ///< stone id, −1 for mortar
   Column<Index> id;     ///< stable id
+  // scratch
+  Column<ForceSums> pair_sums;  ///< the wide pair pass's sums, added to fx, fy, mz after it
 
   std::size_t size() const { return x.size(); }
 
@@ -55,6 +66,7 @@ struct ParticleStore {
     f("material", material, kCheckpoint | kVtk);
     f("stone_id", stone, kCheckpoint | kVtk);
     f("id", id, kCheckpoint | kVtk);
+    f("pair_sums", pair_sums, kHot);
   }
 
   /// Append a particle at rest (forces zero, masses set later by the solver).

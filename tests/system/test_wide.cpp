@@ -151,10 +151,12 @@ TEST(Wide, EveryVariantAndBranchBitwiseTheScalarKernel) {
         const LawTable lt = table(v, brittle);
         World ws = w0, wv = w0;
         for (World* w : {&ws, &wv}) w->dt = 1.0;
+        // 3 steps: the history evolves; each pass on zeroed forces, as in a step (the wide
+        // path sums a pass's forces on its own and then adds them to fx, fy, mz)
         wide::set_mode(wide::Mode::Scalar);
-        for (int rep = 0; rep < 3; ++rep) pair_forces_omp(ws, lt, energy);  // 3 steps: the history evolves
+        for (int rep = 0; rep < 3; ++rep) { zero_forces_omp(ws); pair_forces_omp(ws, lt, energy); }
         wide::set_mode(mode);
-        for (int rep = 0; rep < 3; ++rep) pair_forces_omp(wv, lt, energy);
+        for (int rep = 0; rep < 3; ++rep) { zero_forces_omp(wv); pair_forces_omp(wv, lt, energy); }
         EXPECT_EQ(first_difference(ws, wv), "") << wide::mode_name(mode) << ", variant " << static_cast<int>(v)
                                                  << ", brittle " << brittle << ", energy " << energy;
         // the scene reaches the branches it is meant to (else the comparison proves little)
