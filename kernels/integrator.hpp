@@ -8,7 +8,9 @@
 
 namespace pm2d::integ {
 
-inline Real sign(Real v) { return (v > 0) - (v < 0); }
+/// −1, 0 or 1 (0 for ±0 and NaN), written with floating selects so that the integrator's
+/// loop vectorizes (the values are those of (v > 0) − (v < 0) converted to Real).
+inline Real sign(Real v) { return (v > 0 ? 1.0 : 0.0) - (v < 0 ? 1.0 : 0.0); }
 
 /// One damped degree of freedom. Returns the power dissipated by damping (F_d · v_new),
 /// ≤ 0 up to the sign change within the step, for the energy balance.

@@ -14,6 +14,12 @@ namespace pm2d {
 
 enum class StopReason { None, MaxSteps, MaxDisp, PostPeak };
 
+/// The particles' damped leap-frog (docs/model.md §1): v(t+½), x(t+Δt) and the damping's
+/// work from the step's force sums, in SIMD lanes of the CPU's widest instruction set,
+/// bitwise the scalar loop (tests/system/test_wide.cpp). An `omp for`: call it from every
+/// thread of a parallel region, or outside one.
+void integrate_particles_omp(ParticleStore& P, Real damping, Real dt, bool gravity);
+
 class Solver {
  public:
   /// A new run: computes the stiffness bounds, masses and Δt into W (setup()) and takes the

@@ -85,20 +85,42 @@ void Solver::step_reference() {
   sample_quasi_static_peak();
 }
 
-void Solver::integrate_omp() {
-  ParticleStore& P = w_.P;
+namespace {
+
+// One loop per gravity setting (no branch in the loop), as SIMD lanes: each particle's
+// operations are elementwise and the same IEEE operations in either form (no contraction:
+// the build has -ffp-contract=off), so the lanes give the scalar loop's bits. Compiled for
+// AVX-512F, AVX2 and baseline x86-64; the CPU's widest runs (GCC's function multiversioning).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PM2D_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define PM2D_SIMD_CLONES
+#endif
+template <bool Grav>
+PM2D_SIMD_CLONES void integrate_lanes(ParticleStore& P, Real a, Real dt) {
   const Index n = static_cast<Index>(P.size());
-  const Real a = w_.cs.solver.damping, dt = w_.dt;
-  const bool grav = w_.cs.solver.gravity;
-#pragma omp for schedule(static)
+  Real *x = P.x.data(), *y = P.y.data(), *th = P.th.data(), *vx = P.vx.data(), *vy = P.vy.data(), *w = P.w.data();
+  const Real *fx = P.fx.data(), *fy = P.fy.data(), *mz = P.mz.data(), *inv_m = P.inv_m.data(), *inv_I = P.inv_I.data();
+  const Real* m = P.m.data();
+  Real* e_damp = P.e_damp.data();
+#pragma omp for simd schedule(static)
   for (Index i = 0; i < n; ++i) {
-    const Real fy = grav ? P.fy[i] - 9.81 * P.m[i] : P.fy[i];
-    Real pw = integ::damped_dof(P.x[i], P.vx[i], P.fx[i], P.inv_m[i], a, dt);
-    pw += integ::damped_dof(P.y[i], P.vy[i], fy, P.inv_m[i], a, dt);
-    pw += integ::damped_dof(P.th[i], P.w[i], P.mz[i], P.inv_I[i], a, dt);
-    P.e_damp[i] -= pw * dt;
+    const Real Fy = Grav ? fy[i] - 9.81 * m[i] : fy[i];
+    Real pw = integ::damped_dof(x[i], vx[i], fx[i], inv_m[i], a, dt);
+    pw += integ::damped_dof(y[i], vy[i], Fy, inv_m[i], a, dt);
+    pw += integ::damped_dof(th[i], w[i], mz[i], inv_I[i], a, dt);
+    e_damp[i] -= pw * dt;
   }
 }
+
+}  // namespace
+
+void integrate_particles_omp(ParticleStore& P, Real damping, Real dt, bool gravity) {
+  if (gravity) integrate_lanes<true>(P, damping, dt);
+  else integrate_lanes<false>(P, damping, dt);
+}
+
+void Solver::integrate_omp() { integrate_particles_omp(w_.P, w_.cs.solver.damping, w_.dt, w_.cs.solver.gravity); }
 
 // Walls: reaction, external work (trapezoid over the step's displacement, consistent with
 // the incremental contact law), loading, integration. Serial and tiny.

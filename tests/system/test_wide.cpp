@@ -9,12 +9,15 @@
 // AVX-512 only the four-lane path is compared.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <tuple>
 
 #include "forces/forces.hpp"
 #include "forces/pair_wide.hpp"
+#include "solver/solver.hpp"
 #include "support.hpp"
 
 using namespace pm2d;
@@ -136,6 +139,57 @@ const std::vector<std::string> kQuickWall = {
     "specimen.mortar_radius_max=3.6e-3", "specimen.stone_area_fraction=0.60", "loading.rate=1e-6"};
 
 }  // namespace
+
+// The particle integrator's SIMD lanes against the scalar loop it replaced, written out here
+// with the old sign function and compiled without vectorization: every result bitwise.
+static __attribute__((optimize("no-tree-vectorize"))) void integrate_scalar_reference(ParticleStore& P, Real a, Real dt, bool grav) {
+  auto sign = [](Real v) -> Real { return (v > 0) - (v < 0); };
+  auto dof = [&](Real& q, Real& v, Real F, Real inv_m) {
+    const Real Fd = -a * std::fabs(F) * sign(v);
+    const Real v_old = v;
+    v += dt * (F + Fd) * inv_m;
+    q += dt * v;
+    return Fd * 0.5 * (v_old + v);
+  };
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const Real fy = grav ? P.fy[i] - 9.81 * P.m[i] : P.fy[i];
+    Real pw = dof(P.x[i], P.vx[i], P.fx[i], P.inv_m[i]);
+    pw += dof(P.y[i], P.vy[i], fy, P.inv_m[i]);
+    pw += dof(P.th[i], P.w[i], P.mz[i], P.inv_I[i]);
+    P.e_damp[i] -= pw * dt;
+  }
+}
+
+TEST(Wide, IntegratorLanesBitwiseTheScalarLoop) {
+  World w = random_scene(501, 3, false);  // 1002 particles: a remainder for every lane count
+  ParticleStore& P = w.P;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    // exact zeros of velocity and force of either sign (sign(±0) = 0), tiny and large values
+    auto pick = [&](double scale) {
+      const int k = static_cast<int>(rng() % 8);
+      return k == 0 ? 0.0 : k == 1 ? -0.0 : k == 2 ? 1e-310 * U(rng) : scale * U(rng);
+    };
+    P.vx[i] = pick(1e-6); P.vy[i] = pick(1e-6); P.w[i] = pick(1e-3);
+    P.fx[i] = pick(1e2); P.fy[i] = pick(1e2); P.mz[i] = pick(1e-1);
+    P.m[i] = 1e-3 * (1.5 + U(rng)); P.inv_m[i] = 1.0 / P.m[i]; P.inv_I[i] = 1e4 * (1.5 + U(rng));
+    P.e_damp[i] = 1e-9 * U(rng);
+  }
+  for (bool grav : {false, true}) {
+    ParticleStore lanes = P, ref = P;
+    integrate_particles_omp(lanes, 0.7, 1.0, grav);
+    integrate_scalar_reference(ref, 0.7, 1.0, grav);
+    for (auto [name, a, b] : {std::tuple{"x", &lanes.x, &ref.x}, {"y", &lanes.y, &ref.y}, {"theta", &lanes.th, &ref.th},
+                              {"vx", &lanes.vx, &ref.vx}, {"vy", &lanes.vy, &ref.vy}, {"omega", &lanes.w, &ref.w},
+                              {"e_damp", &lanes.e_damp, &ref.e_damp}})
+      EXPECT_TRUE(same_bytes(*a, *b)) << name << ", gravity " << grav;
+    // the damping acted (else the sign function was not exercised)
+    std::size_t damped = 0;
+    for (std::size_t i = 0; i < P.size(); ++i) damped += lanes.e_damp[i] != P.e_damp[i];
+    EXPECT_GT(damped, P.size() / 2);
+  }
+}
 
 TEST(Wide, EveryVariantAndBranchBitwiseTheScalarKernel) {
   const std::vector<wide::Mode> modes = wide_modes();
