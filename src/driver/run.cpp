@@ -190,6 +190,11 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
       s.step();
       step_seconds += seconds_since(t0);
       const StopReason stop = s.check_stop();
+      if (stop == StopReason::PlatenOverrun)
+        message = fmt::format("stopped past the peak, at {:.4g} MPa ({:.0f} % of the peak) and {:.4g} mm: {}; beyond "
+                              "this state the model does not hold (materials.new_contacts = true lets the particles "
+                              "behind bear on the platen)",
+                              s.stress() * 1e-6, 100 * s.stress() / s.peak_for_stop(), s.disp() * 1e3, s.platen_overrun());
       // The guard also runs on the last step, with the full energy tally: a run must not
       // report "completed" from a state the guard has not seen (check_stop only reads).
       if (stop != StopReason::None) s.guard(true);
@@ -279,12 +284,14 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   }
   if (code == kExitCompleted) ck.write(w, state(true));
   if (ck.failures() > 0 && code == kExitCompleted)
-    message = fmt::format("warning: {} checkpoint write(s) failed, the last with: {}", ck.failures(), ck.last_error());
+    message = fmt::format("{}{}warning: {} checkpoint write(s) failed, the last with: {}", message, message.empty() ? "" : "; ",
+                          ck.failures(), ck.last_error());
   const RunState fin = state(code == kExitCompleted);
   out.summary(w, s, rec, status, message, fin.wall_seconds, fin.step_seconds, omp_get_max_threads());
   if (code == kExitFailed || code == kExitBadInput) fmt::print(stderr, "pm2d: run failed: {}\n", message);
   else if (code == kExitInterrupted) fmt::print(stderr, "pm2d: {}\n", message);
-  else if (!opt.quiet) fmt::print(stderr, "pm2d: completed {} steps; results in {}\n", w.step, opt.out_dir);
+  else if (!opt.quiet) fmt::print(stderr, "pm2d: completed {} steps; results in {}{}{}\n", w.step, opt.out_dir,
+                                  message.empty() ? "" : "; ", message);
   return code;
 }
 

@@ -226,13 +226,36 @@ StopReason Solver::check_stop() const {
   // the state must be quasi-static when the stop is taken (one energy tally, only on steps
   // where the stress criterion holds).
   const bool qs = cs.loading.stop_kinetic_ratio > 0;
-  const double pk = qs ? ctl.qs_peak_stress : ctl.peak_stress, dpk = qs ? ctl.qs_disp_at_peak : ctl.disp_at_peak;
-  if (cs.loading.stop_fraction > 0 && pk > 0 && dpk >= 0.02 * maxd && disp() > dpk &&
-      stress() < cs.loading.stop_fraction * pk &&
+  if (cs.loading.stop_fraction > 0 && peak_behind() && stress() < cs.loading.stop_fraction * peak_for_stop() &&
       (!qs || measure().kinetic_strain_ratio <= cs.loading.stop_kinetic_ratio))
     return StopReason::PostPeak;
+  // On the guard's steps (the guard fails a run for this before the peak)
+  const std::uint64_t guard_every = std::max<std::uint64_t>(1, cs.solver.guard_every_steps);
+  if (w_.step % guard_every == 0 && past_peak() && !platen_overrun().empty()) return StopReason::PlatenOverrun;
   return StopReason::None;
 }
+
+// The quasi-static reference where it is sampled (sample_quasi_static_peak: with the
+// post-peak stop and its kinetic condition on), else the largest σ_v.
+bool Solver::qs_reference() const {
+  return w_.cs.loading.stop_fraction > 0 && w_.cs.loading.stop_kinetic_ratio > 0;
+}
+double Solver::peak_for_stop() const { return qs_reference() ? ctl.qs_peak_stress : ctl.peak_stress; }
+
+// The peak lies behind the platen: beyond 2 % of the displacement limit (the start-up spike
+// is not the specimen's peak) and short of the present displacement.
+bool Solver::peak_behind() const {
+  const Case& cs = w_.cs;
+  if (!has_platens(w_.walls)) return false;
+  const double maxd = cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
+  const double dpk = qs_reference() ? ctl.qs_disp_at_peak : ctl.disp_at_peak;
+  return peak_for_stop() > 0 && dpk >= 0.02 * maxd && disp() > dpk;
+}
+
+// In the softening branch: 5 % below the peak, beyond the fluctuations of a quasi-static
+// curve before its peak (the reference is sampled every guard interval, so the stress right
+// after a sample can dip below it while the specimen still hardens).
+bool Solver::past_peak() const { return peak_behind() && stress() < kPastPeakFraction * peak_for_stop(); }
 
 void Solver::check_energy(const Monitor& m) const {
   const std::pair<const char*, double> e[] = {{"kinetic", m.kinetic},   {"strain", m.strain},
@@ -314,32 +337,41 @@ void Solver::guard(bool full) const {
         ek, input, w_.step, worst, P.id[worst], P.r[worst],
         P.material[worst] == Material::Stone ? "stone" : "mortar", stiff, cause));
   }
-  // Last, so that a diverging state is reported by its cause above. A platen has passed
-  // through a particle when the whole disc lies beyond the platen's surface (the normal points
-  // from the particles into the wall): its centre is more than its radius past the surface.
-  // (A centre just past the surface occurs in valid fast-loaded runs, where a corner particle
-  // is overrun by up to ≈ 0.05 r and pushed back; a disc entirely beyond is never pushed back.)
-  // A platen spans the specimen's width: a fragment that has left a side face and lies beside
-  // the platen (its centre outside that span) has not been passed through, whatever its height.
-  if (has_platens(w_.walls)) {
-    const double half_span = 0.5 * w_.cs.specimen.width;
-    for (const Platen k : {Platen::Top, Platen::Bottom}) {
-      const Wall& W = platen(w_.walls, k);
-      const V2 n = W.normal();
-      for (std::size_t i = 0; i < P.size(); ++i) {
-        const V2 rel = V2{P.x[i], P.y[i]} - W.X;
-        const double beyond = dot(rel, n);
-        if (beyond > P.r[i] && std::fabs(dot(rel, perp(n))) <= half_span)
-          throw InstabilityError(fmt::format(
-              "particle {} (stable id {}, radius {:g} m, at x = {:g}, y = {:g} m) lies {:g} m beyond the {} platen "
-              "(its centre, more than its radius) "
-              "at step {}: the platen has passed through it (loading too fast for the contact stiffness, or a "
-              "fragment pushed through; materials.new_contacts = true lets fragments bear on the platens)",
-              i, P.id[i], P.r[i], P.x[i], P.y[i], beyond, platen_label(k), w_.step));
-      }
-    }
+  // Last, so that a diverging state is reported by its cause above. Past the peak the same
+  // finding ends the run (check_stop) instead of failing it.
+  if (!past_peak()) {
+    const std::string overrun = platen_overrun();
+    if (!overrun.empty())
+      throw InstabilityError(overrun + " (loading too fast for the contact stiffness, or a fragment pushed through; "
+                                       "materials.new_contacts = true lets fragments bear on the platens)");
   }
   if (full) check_energy(measure());
+}
+
+// A platen has passed through a particle when the whole disc lies beyond the platen's surface
+// (the normal points from the particles into the wall): its centre is more than its radius
+// past the surface. (A centre just past the surface occurs in valid fast-loaded runs, where a
+// corner particle is overrun by up to ≈ 0.05 r and pushed back; a disc entirely beyond is
+// never pushed back.) A platen spans the specimen's width: a fragment that has left a side
+// face and lies beside the platen (its centre outside that span) has not been passed
+// through, whatever its height.
+std::string Solver::platen_overrun() const {
+  if (!has_platens(w_.walls)) return {};
+  const ParticleStore& P = w_.P;
+  const double half_span = 0.5 * w_.cs.specimen.width;
+  for (const Platen k : {Platen::Top, Platen::Bottom}) {
+    const Wall& W = platen(w_.walls, k);
+    const V2 n = W.normal();
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const V2 rel = V2{P.x[i], P.y[i]} - W.X;
+      const double beyond = dot(rel, n);
+      if (beyond > P.r[i] && std::fabs(dot(rel, perp(n))) <= half_span)
+        return fmt::format("particle {} (stable id {}, radius {:g} m, at x = {:g}, y = {:g} m) lies {:g} m beyond the {} "
+                           "platen (its centre, more than its radius) at step {}: the platen has passed through it",
+                           i, P.id[i], P.r[i], P.x[i], P.y[i], beyond, platen_label(k), w_.step);
+    }
+  }
+  return {};
 }
 
 }  // namespace pm2d

@@ -12,7 +12,10 @@
 
 namespace pm2d {
 
-enum class StopReason { None, MaxSteps, MaxDisp, PostPeak };
+/// Why a run ends. PlatenOverrun: past the peak, a platen has passed through a particle (the
+/// guard's test, docs/model.md §5); the model does not hold beyond that state, and the run
+/// ends there with what it has (before the peak the same finding fails the run).
+enum class StopReason { None, MaxSteps, MaxDisp, PostPeak, PlatenOverrun };
 
 /// The particles' damped leap-frog (docs/model.md §1): v(t+½), x(t+Δt) and the damping's
 /// work from the step's force sums, in SIMD lanes of the CPU's widest instruction set,
@@ -39,13 +42,31 @@ class Solver {
   void step_reference();
 
   Monitor measure() const;
+  /// The stop condition of the state after the last step (reads only: a resumed run stops
+  /// where the uninterrupted one would). PlatenOverrun is tested on guard steps.
   StopReason check_stop() const;
+  /// True once the stress has fallen below kPastPeakFraction of a peak that lies behind the
+  /// platen (the peak the post-peak stop measures from: quasi-static with
+  /// loading.stop_kinetic_ratio > 0): the softening branch.
+  bool past_peak() const;
+  static constexpr double kPastPeakFraction = 0.95;
+  /// The peak the post-peak criteria measure from (Pa).
+  double peak_for_stop() const;
+  /// That peak lies behind the platen (beyond 2 % of the displacement limit, short of δ_v).
+  bool peak_behind() const;
+  /// The reference is the quasi-static peak (sampled when the post-peak stop and its kinetic
+  /// condition are on), else the largest σ_v.
+  bool qs_reference() const;
+  /// The guard's platen test: a message naming a particle that lies wholly beyond a platen's
+  /// surface within its span, or empty.
+  std::string platen_overrun() const;
 
   /// Stability guard (docs/model.md §5); throws InstabilityError naming the step, the entity and
   /// the likely cause: non-finite state, or kinetic energy above all the energy put in
   /// (platen work + initial energy), which no stable explicit step can produce; a non-finite
-  /// damping or dissipation tally; a particle centre beyond a platen's surface (the platen
-  /// has passed through it). FULL (the last step of a run) also takes the whole energy tally
+  /// damping or dissipation tally; before the peak, a particle centre beyond a platen's
+  /// surface (the platen has passed through it; past the peak check_stop ends the run
+  /// instead). FULL (the last step of a run) also takes the whole energy tally
   /// (measure()) and checks it with check_energy.
   void guard(bool full = false) const;
   /// Throws InstabilityError when an energy of M (a measure() of this step) is not finite.

@@ -131,3 +131,50 @@ TEST(SofteningSpecimen, PostPeakStopNeedsAQuasiStaticState) {
   w.cs.loading.stop_kinetic_ratio = 0;  // the condition off: the overall peak is the reference
   EXPECT_EQ(s.check_stop(), StopReason::PostPeak);
 }
+
+// A disc wholly beyond a platen (the platen has passed through it): before the peak the
+// guard fails the run; past the peak the run ends there (check_stop, on the guard's steps),
+// with what it has, and the guard lets that last state through.
+TEST(SofteningSpecimen, PlatenOverrunFailsARunBeforeThePeakAndEndsItPast) {
+  Case cs = load_case(case_path("quick/tiny.toml"));
+  cs.run.max_steps = 0;
+  cs.loading.rate = 2e-8;
+  cs.loading.max_disp = 4e-4;
+  cs.loading.stop_fraction = 0;  // no post-peak stop: the overrun is the only one
+  World w = assemble(cs);
+  Solver s(w);
+  const std::uint64_t every = std::max<std::uint64_t>(1, cs.solver.guard_every_steps);
+  std::size_t top = 0;  // the highest particle, under the top platen's span
+  for (std::size_t i = 0; i < w.P.size(); ++i)
+    if (w.P.y[i] > w.P.y[top]) top = i;
+  // its centre 1.01 radii beyond the top platen's (possibly rotated) surface, at its own x
+  auto place_beyond = [&] {
+    const Wall& W = platen(w.walls, Platen::Top);
+    const V2 n = W.normal();
+    w.P.y[top] = W.X.y + (1.01 * w.P.r[top] - (w.P.x[top] - W.X.x) * n.x) / n.y;
+  };
+  for (std::uint64_t k = 0; k < 2 * every; ++k) s.step();
+  ASSERT_FALSE(s.past_peak());
+  const double y0 = w.P.y[top];
+  place_beyond();
+  EXPECT_THROW(s.guard(), InstabilityError) << "before the peak an overrun fails the run";
+  EXPECT_EQ(s.check_stop(), StopReason::None);
+  w.P.y[top] = y0;
+
+  while (!s.past_peak() && s.disp() < cs.loading.max_disp) s.step();
+  while (w.step % every != 0) s.step();
+  ASSERT_TRUE(s.past_peak()) << "the tiny specimen softens before 0.4 mm";
+  EXPECT_EQ(s.peak_for_stop(), s.ctl.peak_stress) << "no post-peak stop: the largest stress is the reference";
+  EXPECT_EQ(s.check_stop(), StopReason::None);
+  EXPECT_NO_THROW(s.guard(true));
+  const double y1 = w.P.y[top];
+  place_beyond();
+  EXPECT_EQ(s.check_stop(), StopReason::PlatenOverrun);
+  EXPECT_NO_THROW(s.guard(true)) << "past the peak the guard leaves the overrun to check_stop";
+  const std::string why = s.platen_overrun();
+  EXPECT_NE(why.find("particle " + std::to_string(top) + " "), std::string::npos) << why;
+  EXPECT_NE(why.find("top platen"), std::string::npos) << why;
+  w.P.y[top] = y1;
+  EXPECT_EQ(s.check_stop(), StopReason::None);
+  EXPECT_TRUE(s.platen_overrun().empty());
+}
