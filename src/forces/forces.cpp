@@ -111,12 +111,11 @@ void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch
 void zero_forces_omp(World& w) {
   ParticleStore& P = w.P;
   const Index n = static_cast<Index>(P.size());
-  if (wide::mode() != wide::Mode::Scalar) {
+  const bool sums = wide::mode() != wide::Mode::Scalar;  // the wide pair pass's records (pair_forces_omp)
 #pragma omp for schedule(static)
-    for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; P.pair_sums[i] = ForceSums{}; }
-  } else {
-#pragma omp for schedule(static)
-    for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; }
+  for (Index i = 0; i < n; ++i) {
+    P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0;
+    if (sums) P.pair_sums[i] = ForceSums{};
   }
 }
 

@@ -170,18 +170,15 @@ struct L {
     const __m512i lo = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
     const __m512d r02 = _mm512_permutex2var_pd(t0, lo, u0), r46 = _mm512_permutex2var_pd(t0, hi, u0);
     const __m512d r13 = _mm512_permutex2var_pd(t1, lo, u1), r57 = _mm512_permutex2var_pd(t1, hi, u1);
-    add_record(sums, idx[0], _mm512_maskz_extractf64x4_pd(0xF, r02, 0));
-    add_record(sums, idx[2], _mm512_maskz_extractf64x4_pd(0xF, r02, 1));
-    add_record(sums, idx[1], _mm512_maskz_extractf64x4_pd(0xF, r13, 0));
-    add_record(sums, idx[3], _mm512_maskz_extractf64x4_pd(0xF, r13, 1));
-    add_record(sums, idx[4], _mm512_maskz_extractf64x4_pd(0xF, r46, 0));
-    add_record(sums, idx[6], _mm512_maskz_extractf64x4_pd(0xF, r46, 1));
-    add_record(sums, idx[5], _mm512_maskz_extractf64x4_pd(0xF, r57, 0));
-    add_record(sums, idx[7], _mm512_maskz_extractf64x4_pd(0xF, r57, 1));
-  }
-  PM2D_LANE void add_record(Real* sums, Index k, __m256d r) {
-    Real* q = sums + 4 * static_cast<std::ptrdiff_t>(k);
-    _mm256_store_pd(q, _mm256_add_pd(_mm256_load_pd(q), r));
+    using A2 = avx2::L;  // a record is one 256-bit add, as on the AVX2 path
+    A2::add_record(sums, idx[0], _mm512_maskz_extractf64x4_pd(0xF, r02, 0));
+    A2::add_record(sums, idx[2], _mm512_maskz_extractf64x4_pd(0xF, r02, 1));
+    A2::add_record(sums, idx[1], _mm512_maskz_extractf64x4_pd(0xF, r13, 0));
+    A2::add_record(sums, idx[3], _mm512_maskz_extractf64x4_pd(0xF, r13, 1));
+    A2::add_record(sums, idx[4], _mm512_maskz_extractf64x4_pd(0xF, r46, 0));
+    A2::add_record(sums, idx[6], _mm512_maskz_extractf64x4_pd(0xF, r46, 1));
+    A2::add_record(sums, idx[5], _mm512_maskz_extractf64x4_pd(0xF, r57, 0));
+    A2::add_record(sums, idx[7], _mm512_maskz_extractf64x4_pd(0xF, r57, 1));
   }
   /// crack bytes of eight contacts → lanes that are intact (crack == 0)
   PM2D_LANE mask intact(const std::uint8_t* crack) {
