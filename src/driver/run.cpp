@@ -179,7 +179,7 @@ int drive(World& w, Solver& s, RunOutputs& out, CurveRecorder& rec, const RunOpt
   bool unstable = false;
   bool lost = false;  // the output folder was deleted under the run: nothing more can be written
   const std::uint64_t every = std::max<std::uint64_t>(1, cs.output.every_steps);
-  const std::uint64_t guard_every = std::max<std::uint64_t>(1, cs.solver.guard_every_steps);
+  const std::uint64_t guard_every = guard_interval(cs);
   try {
     // A resumed run whose stop condition already holds (e.g. run.max_steps reached by an
     // interrupted final step) takes no further step.

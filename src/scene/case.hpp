@@ -3,6 +3,7 @@
 // back as case.resolved.toml. Units SI (m, N, Pa, J/m², m/step under density scaling).
 #pragma once
 #include <array>
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -184,5 +185,8 @@ struct Case {
 inline double max_displacement(const Case& cs) {
   return cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
 }
+
+/// The guard's interval in steps: solver.guard_every_steps, at least 1.
+inline std::uint64_t guard_interval(const Case& cs) { return std::max<std::uint64_t>(1, cs.solver.guard_every_steps); }
 
 }  // namespace pm2d

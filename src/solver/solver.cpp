@@ -155,7 +155,7 @@ double Solver::unbalanced_ratio_omp() {
 void Solver::sample_quasi_static_peak() {
   const LoadingSection& L = w_.cs.loading;
   if (L.stop_fraction <= 0 || L.stop_kinetic_ratio <= 0) return;
-  if (w_.step % std::max<std::uint64_t>(1, w_.cs.solver.guard_every_steps) != 0) return;
+  if (w_.step % guard_interval(w_.cs) != 0) return;
   const double s = stress();
   if (s > ctl.qs_peak_stress && measure().kinetic_strain_ratio <= L.stop_kinetic_ratio) {
     ctl.qs_peak_stress = s;
@@ -213,7 +213,7 @@ Monitor Solver::measure() const {
 StopReason Solver::check_stop() const {
   const Case& cs = w_.cs;
   if (cs.run.max_steps > 0 && w_.step >= cs.run.max_steps) return StopReason::MaxSteps;
-  const double maxd = cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
+  const double maxd = max_displacement(cs);
   if (has_platens(w_.walls) && disp() >= maxd) return StopReason::MaxDisp;
   // The post-peak criterion is armed only once the peak lies beyond 2 % of the displacement
   // limit: the start-up transient of the platen makes an early, tiny stress spike that
@@ -230,8 +230,7 @@ StopReason Solver::check_stop() const {
       (!qs || measure().kinetic_strain_ratio <= cs.loading.stop_kinetic_ratio))
     return StopReason::PostPeak;
   // On the guard's steps (the guard fails a run for this before the peak)
-  const std::uint64_t guard_every = std::max<std::uint64_t>(1, cs.solver.guard_every_steps);
-  if (w_.step % guard_every == 0 && past_peak() && !platen_overrun().empty()) return StopReason::PlatenOverrun;
+  if (w_.step % guard_interval(cs) == 0 && past_peak() && !platen_overrun().empty()) return StopReason::PlatenOverrun;
   return StopReason::None;
 }
 
@@ -247,7 +246,7 @@ double Solver::peak_for_stop() const { return qs_reference() ? ctl.qs_peak_stres
 bool Solver::peak_behind() const {
   const Case& cs = w_.cs;
   if (!has_platens(w_.walls)) return false;
-  const double maxd = cs.loading.max_disp > 0 ? cs.loading.max_disp : 0.02 * cs.specimen.height;
+  const double maxd = max_displacement(cs);
   const double dpk = qs_reference() ? ctl.qs_disp_at_peak : ctl.disp_at_peak;
   return peak_for_stop() > 0 && dpk >= 0.02 * maxd && disp() > dpk;
 }

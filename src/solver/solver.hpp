@@ -52,11 +52,6 @@ class Solver {
   static constexpr double kPastPeakFraction = 0.95;
   /// The peak the post-peak criteria measure from (Pa).
   double peak_for_stop() const;
-  /// That peak lies behind the platen (beyond 2 % of the displacement limit, short of δ_v).
-  bool peak_behind() const;
-  /// The reference is the quasi-static peak (sampled when the post-peak stop and its kinetic
-  /// condition are on), else the largest σ_v.
-  bool qs_reference() const;
   /// The guard's platen test: a message naming a particle that lies wholly beyond a platen's
   /// surface within its span, or empty.
   std::string platen_overrun() const;
@@ -94,6 +89,11 @@ class Solver {
   double disp() const;      ///< δ_v, m, shortening positive
 
  private:
+  /// That peak lies behind the platen (beyond 2 % of the displacement limit, short of δ_v).
+  bool peak_behind() const;
+  /// The reference is the quasi-static peak (sampled when the post-peak stop and its kinetic
+  /// condition are on), else the largest σ_v.
+  bool qs_reference() const;
   void integrate_omp();
   void walls_single();
   void control_single();
