@@ -149,7 +149,6 @@ void kernel(benchmark::State& st, wide::Mode m) {
   const auto v = static_cast<law::Variant>(st.range(0));
   for (auto& x : lt.variant) x = v;
   for (auto _ : st) {
-    zero_forces_omp(w);
     pair_forces_omp(w, lt, true);
   }
   st.counters["ns/contact"] = benchmark::Counter(static_cast<double>(w.C.size()),
@@ -240,7 +239,6 @@ void BM_ColouredPairs(benchmark::State& st) {
   for (auto _ : st) {
 #pragma omp parallel
     {
-      zero_forces_omp(w);
       pair_forces_omp(w, s.laws(), true);
     }
   }

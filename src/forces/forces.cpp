@@ -111,26 +111,24 @@ void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch
 void zero_forces_omp(World& w) {
   ParticleStore& P = w.P;
   const Index n = static_cast<Index>(P.size());
-  const bool sums = wide::mode() != wide::Mode::Scalar;  // the wide pair pass's records (pair_forces_omp)
 #pragma omp for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0;
-    if (sums) P.pair_sums[i] = ForceSums{};
-  }
+  for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; }
 }
 
 // On the wide path the pass sums each particle's forces in its 32-byte record of P.pair_sums
-// (zeroed by zero_forces_omp; one 256-bit add per particle and contact instead of three
-// scalar ones) and then adds the records to fx, fy, mz. Bitwise the scalar path: a record
-// starts at +0 and takes the particle's contacts in the scalar loop's order, so it ends with
-// the bits the scalar loop would add to a zeroed fx; the pass comes first after
-// zero_forces_omp in a step, and (+0) + r = r for any sum r that starts from +0 (it is never
-// −0). So the pass must follow zero_forces_omp (as in Solver::step).
+// (one 256-bit add per particle and contact instead of three scalar ones), then sets fx, fy,
+// mz to the records and clears them for the next pass (records are zero between passes: they
+// start zero when allocated, and are not state, so neither a checkpoint nor a reordering has
+// other values). Bitwise the scalar path, which zeroes fx, fy, mz and adds the contacts to
+// them: a record starts at +0 and takes the particle's contacts in the scalar loop's order,
+// and a sum that starts from +0 is never −0 (x + (−x) = +0 when rounding to nearest), so
+// (+0) + r = r. One particle pass and its barrier instead of two (the zeroing and the adding).
 void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   const std::vector<Batch>& B = w.C.batches;
   ParticleStore& P = w.P;
   const Index n = static_cast<Index>(P.size());
   const bool sums = wide::mode() != wide::Mode::Scalar;
+  if (!sums) zero_forces_omp(w);
   const wide::PairColumns cols = pair_columns(w);
   for (std::size_t k = 0; k < B.size(); ++k) {
     const Batch& bt = B[k];
@@ -142,8 +140,9 @@ void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   if (sums) {
 #pragma omp for schedule(static)
     for (Index i = 0; i < n; ++i) {
-      const ForceSums& r = P.pair_sums[i];
-      P.fx[i] += r.x; P.fy[i] += r.y; P.mz[i] += r.z;
+      ForceSums& r = P.pair_sums[i];
+      P.fx[i] = r.x; P.fy[i] = r.y; P.mz[i] = r.z;
+      r = ForceSums{};
     }
   }
 }

@@ -26,10 +26,10 @@ LawTable make_law_table(const Case& cs);
 
 void wall_kinematics(const World& w, std::vector<WallKin>& out);
 
-/// Zeroes the particles' force sums (and, on the wide path, the pair pass's records).
+/// Zeroes the particles' force sums fx, fy, mz.
 void zero_forces_omp(World& w);
-/// Adds the pair contacts' forces to fx, fy, mz; must follow zero_forces_omp (the wide path
-/// sums into records that zero_forces_omp clears).
+/// Sets fx, fy, mz to the pair contacts' forces (the first force pass of a step; the wall
+/// and module passes add to them).
 void pair_forces_omp(World& w, const LawTable& lt, bool energy);
 void wall_forces_omp(World& w, const LawTable& lt, const std::vector<WallKin>& wk, bool energy);
 /// Serial: sums the stored wall-contact forces into Wall::F, Wall::M (fixed order).

@@ -38,7 +38,7 @@ struct ParticleStore {
   Column<Index> stone;  ///< stone id, −1 for mortar
   Column<Index> id;     ///< stable id
   // scratch
-  Column<ForceSums> pair_sums;  ///< the wide pair pass's sums, added to fx, fy, mz after it
+  Column<ForceSums> pair_sums;  ///< the wide pair pass's sums: zero between passes; the pass sets fx, fy, mz to them
 
   std::size_t size() const { return x.size(); }
 

@@ -52,8 +52,7 @@ void Solver::step() {
 #pragma omp parallel if (parallel_)
   {
     for (const ModulePtr& m : w_.modules) m->before_forces_omp(w_);
-    zero_forces_omp(w_);
-    pair_forces_omp(w_, lt_, ctl.energy);
+    pair_forces_omp(w_, lt_, ctl.energy);  // sets the forces: no zeroing pass
     wall_forces_omp(w_, lt_, wk_, ctl.energy);
     for (const ModulePtr& m : w_.modules) m->forces_omp(w_, ctl.energy);
     if (adapt) {

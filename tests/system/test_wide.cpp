@@ -106,6 +106,11 @@ bool same_bytes(const V& x, const V& y) {
 }
 
 /// Every column the pair batch writes, bitwise; names the first that differs.
+/// Forces at a value no pair pass gives (the pass must set them, not add to them).
+void poison_forces(World& w) {
+  for (std::size_t i = 0; i < w.P.size(); ++i) { w.P.fx[i] = 1e300; w.P.fy[i] = -1e300; w.P.mz[i] = 7.0; }
+}
+
 std::string first_difference(const World& s, const World& v) {
   const ContactStore &a = s.C, &b = v.C;
   if (!same_bytes(a.Fn, b.Fn)) return "Fn";
@@ -205,14 +210,18 @@ TEST(Wide, EveryVariantAndBranchBitwiseTheScalarKernel) {
         const LawTable lt = table(v, brittle);
         World ws = w0, wv = w0;
         for (World* w : {&ws, &wv}) w->dt = 1.0;
-        // 3 steps: the history evolves; each pass on zeroed forces, as in a step (the wide
-        // path sums a pass's forces on its own and then adds them to fx, fy, mz)
+        // 3 steps: the history evolves. The pass sets the forces (it is a step's first force
+        // pass), so each starts on forces left at a value no pass could give.
         wide::set_mode(wide::Mode::Scalar);
-        for (int rep = 0; rep < 3; ++rep) { zero_forces_omp(ws); pair_forces_omp(ws, lt, energy); }
+        for (int rep = 0; rep < 3; ++rep) { poison_forces(ws); pair_forces_omp(ws, lt, energy); }
         wide::set_mode(mode);
-        for (int rep = 0; rep < 3; ++rep) { zero_forces_omp(wv); pair_forces_omp(wv, lt, energy); }
+        for (int rep = 0; rep < 3; ++rep) { poison_forces(wv); pair_forces_omp(wv, lt, energy); }
         EXPECT_EQ(first_difference(ws, wv), "") << wide::mode_name(mode) << ", variant " << static_cast<int>(v)
                                                  << ", brittle " << brittle << ", energy " << energy;
+        // the wide pass leaves its records cleared for the next one
+        std::size_t nonzero = 0;
+        for (const ForceSums& r : wv.P.pair_sums) nonzero += r.x != 0 || r.y != 0 || r.z != 0 || r.spare != 0;
+        EXPECT_EQ(nonzero, 0u) << wide::mode_name(mode);
         // the scene reaches the branches it is meant to (else the comparison proves little)
         if (v == law::Variant::Softening && !energy) {
           std::size_t cracked_now = 0, clipped = 0;
