@@ -37,7 +37,7 @@ namespace {
 wide::PairColumns pair_columns(World& w) {
   ParticleStore& P = w.P;
   ContactStore& C = w.C;
-  return {P.x.data(), P.y.data(), P.vx.data(), P.vy.data(), P.w.data(), reinterpret_cast<Real*>(P.pair_sums.data()),
+  return {reinterpret_cast<const Real*>(P.pair_state.data()), reinterpret_cast<Real*>(P.pair_sums.data()),
           C.a.data(), C.b.data(), C.fa.data(), C.A.data(), C.d0.data(), C.Fn.data(), C.Fs.data(), C.un.data(),
           C.us.data(), C.un_max.data(), C.us_max.data(), C.dissipated.data(), C.crack.data()};
 }
@@ -115,20 +115,31 @@ void zero_forces_omp(World& w) {
   for (Index i = 0; i < n; ++i) { P.fx[i] = 0; P.fy[i] = 0; P.mz[i] = 0; }
 }
 
-// On the wide path the pass sums each particle's forces in its 32-byte record of P.pair_sums
+// On the wide path the pass first copies each particle's x, y, vx, vy, ω into its 64-byte
+// record of P.pair_state, which the blocks load whole (per block, one load per particle and a
+// transpose instead of five gathers per side of the contacts). It sums each particle's forces in its 32-byte record of P.pair_sums
 // (one 256-bit add per particle and contact instead of three scalar ones), then sets fx, fy,
 // mz to the records and clears them for the next pass (records are zero between passes: they
 // start zero when allocated, and are not state, so neither a checkpoint nor a reordering has
 // other values). Bitwise the scalar path, which zeroes fx, fy, mz and adds the contacts to
 // them: a record starts at +0 and takes the particle's contacts in the scalar loop's order,
 // and a sum that starts from +0 is never −0 (x + (−x) = +0 when rounding to nearest), so
-// (+0) + r = r. One particle pass and its barrier instead of two (the zeroing and the adding).
+// (+0) + r = r. (No zeroing pass: the last loop sets the forces.)
 void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   const std::vector<Batch>& B = w.C.batches;
   ParticleStore& P = w.P;
   const Index n = static_cast<Index>(P.size());
   const bool sums = wide::mode() != wide::Mode::Scalar;
-  if (!sums) zero_forces_omp(w);
+  if (sums) {
+    // the state records the blocks load (a copy: the blocks compute with the same values)
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      PairState& q = P.pair_state[i];
+      q.x = P.x[i]; q.y = P.y[i]; q.vx = P.vx[i]; q.vy = P.vy[i]; q.w = P.w[i];
+    }
+  } else {
+    zero_forces_omp(w);
+  }
   const wide::PairColumns cols = pair_columns(w);
   for (std::size_t k = 0; k < B.size(); ++k) {
     const Batch& bt = B[k];

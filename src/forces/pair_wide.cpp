@@ -90,9 +90,23 @@ struct L {
   PM2D_LANE int bits(mask m) { return _mm256_movemask_pd(m); }
   PM2D_LANE vd sel(mask m, vd yes, vd no) { return _mm256_blendv_pd(no, yes, m); }
   PM2D_LANE index load_index(const Index* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
-  // the masked form with every lane on (the unmasked intrinsic trips GCC 12's -Wmaybe-uninitialized)
-  PM2D_LANE vd gather(const Real* base, index i) {
-    return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, i, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
+  /// x, y, vx, vy, ω of particles idx[0..3] from their 8-double state records (PairState): each
+  /// record's first four doubles in one load, a 4×4 transpose, ω gathered from the records
+  /// (the masked gather with every lane on: the unmasked intrinsic trips GCC 12's
+  /// -Wmaybe-uninitialized; its 32-bit offsets 8 × index hold up to 2^28 particles)
+  PM2D_LANE void load_states(const Real* state, const Index* idx, index iv, vd& x, vd& y, vd& vx, vd& vy, vd& w) {
+    const vd r0 = _mm256_load_pd(state + 8 * static_cast<std::ptrdiff_t>(idx[0]));
+    const vd r1 = _mm256_load_pd(state + 8 * static_cast<std::ptrdiff_t>(idx[1]));
+    const vd r2 = _mm256_load_pd(state + 8 * static_cast<std::ptrdiff_t>(idx[2]));
+    const vd r3 = _mm256_load_pd(state + 8 * static_cast<std::ptrdiff_t>(idx[3]));
+    const vd l01 = _mm256_unpacklo_pd(r0, r1), h01 = _mm256_unpackhi_pd(r0, r1);  // (x0 x1 vx0 vx1), (y0 y1 vy0 vy1)
+    const vd l23 = _mm256_unpacklo_pd(r2, r3), h23 = _mm256_unpackhi_pd(r2, r3);
+    x = _mm256_permute2f128_pd(l01, l23, 0x20);
+    vx = _mm256_permute2f128_pd(l01, l23, 0x31);
+    y = _mm256_permute2f128_pd(h01, h23, 0x20);
+    vy = _mm256_permute2f128_pd(h01, h23, 0x31);
+    w = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), state + 4, _mm_slli_epi32(iv, 3),
+                                 _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
   }
   /// adds (x_l, y_l, z_l) to the force-sum record (4 doubles) of particle idx[l], l = 0..3;
   /// the record's spare lane gets z_l too (never read)
@@ -160,7 +174,28 @@ struct L {
   PM2D_LANE int bits(mask m) { return m; }
   PM2D_LANE vd sel(mask m, vd yes, vd no) { return _mm512_mask_blend_pd(m, no, yes); }
   PM2D_LANE index load_index(const Index* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
-  PM2D_LANE vd gather(const Real* base, index i) { return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, i, base, 8); }
+  /// x, y, vx, vy, ω of particles idx[0..7] from their 8-double state records (PairState):
+  /// one load per record and an 8×8 transpose of the five fields used
+  PM2D_LANE void load_states(const Real* state, const Index* idx, index, vd& x, vd& y, vd& vx, vd& vy, vd& w) {
+    vd r[8];
+    for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(state + 8 * static_cast<std::ptrdiff_t>(idx[l]));
+    // record (x y vx vy w . . .): unpacklo of two gives (x0 x1 vx0 vx1 w0 w1 . .), unpackhi (y0 y1 vy0 vy1 . . . .)
+    const vd l01 = _mm512_maskz_unpacklo_pd(0xFF, r[0], r[1]), h01 = _mm512_maskz_unpackhi_pd(0xFF, r[0], r[1]);
+    const vd l23 = _mm512_maskz_unpacklo_pd(0xFF, r[2], r[3]), h23 = _mm512_maskz_unpackhi_pd(0xFF, r[2], r[3]);
+    const vd l45 = _mm512_maskz_unpacklo_pd(0xFF, r[4], r[5]), h45 = _mm512_maskz_unpackhi_pd(0xFF, r[4], r[5]);
+    const vd l67 = _mm512_maskz_unpacklo_pd(0xFF, r[6], r[7]), h67 = _mm512_maskz_unpackhi_pd(0xFF, r[6], r[7]);
+    // (p0 p1 q0 q1 p2 p3 q2 q3): x0-3 then vx0-3 from pairs 01 and 23
+    const __m512i pair = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+    const vd lo03 = _mm512_permutex2var_pd(l01, pair, l23), lo47 = _mm512_permutex2var_pd(l45, pair, l67);
+    const vd hi03 = _mm512_permutex2var_pd(h01, pair, h23), hi47 = _mm512_permutex2var_pd(h45, pair, h67);
+    const __m512i low = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0), high = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
+    x = _mm512_permutex2var_pd(lo03, low, lo47);
+    vx = _mm512_permutex2var_pd(lo03, high, lo47);
+    y = _mm512_permutex2var_pd(hi03, low, hi47);
+    vy = _mm512_permutex2var_pd(hi03, high, hi47);
+    const __m512i ws = _mm512_set_epi64(13, 12, 5, 4, 13, 12, 5, 4);  // (w0 w1 w2 w3) in the low half
+    w = _mm512_maskz_shuffle_f64x2(0xFF, _mm512_permutex2var_pd(l01, ws, l23), _mm512_permutex2var_pd(l45, ws, l67), 0x44);
+  }
   /// adds (x_l, y_l, z_l) to the force-sum record (4 doubles) of particle idx[l], l = 0..7:
   /// the lanes transposed into four registers of two records each; the spare lane gets z_l
   PM2D_LANE void add_sums(Real* sums, const Index* idx, vd x, vd y, vd z) {

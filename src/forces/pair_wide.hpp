@@ -37,10 +37,12 @@ const char* mode_name(Mode m);
 /// Contacts per wide block (8 for AVX-512, 4 for AVX2; 1 for the scalar path).
 int lanes(Mode m);
 
-/// The columns one pair batch reads and writes (raw pointers into the stores). The forces go
-/// to `sums`, one 32-byte record (x, y, moment, spare) per particle, zeroed before the pass.
+/// The columns one pair batch reads and writes (raw pointers into the stores). The particles'
+/// x, y, vx, vy, ω come from `state`, one 64-byte record (PairState) per particle written
+/// before the pass; the forces go to `sums`, one 32-byte record (x, y, moment, spare) per
+/// particle, zero before the pass.
 struct PairColumns {
-  const Real *x, *y, *vx, *vy, *w;
+  const Real* state;
   Real* sums;
   const Index *a, *b;
   const Real *fa, *A, *d0;

@@ -26,7 +26,10 @@ void block(const PairColumns& c, const law::Params& p, Index i, vd dt) {
   constexpr int W = L::W;
   const typename L::index ia = L::load_index(c.a + i), ib = L::load_index(c.b + i);
   // kin::pair_frame
-  const vd xA = L::gather(c.x, ia), yA = L::gather(c.y, ia), xB = L::gather(c.x, ib), yB = L::gather(c.y, ib);
+  // the two particles' x, y, vx, vy, ω from their state records (one cache line each)
+  vd xA, yA, vxA, vyA, wA, xB, yB, vxB, vyB, wB;
+  L::load_states(c.state, c.a + i, ia, xA, yA, vxA, vyA, wA);
+  L::load_states(c.state, c.b + i, ib, xB, yB, vxB, vyB, wB);
   const vd dxx = L::sub(xB, xA), dxy = L::sub(yB, yA);
   const vd dist = L::sqrt(L::add(L::mul(dxx, dxx), L::mul(dxy, dxy)));
   const vd inv = L::div(L::set1(1.0), dist);
@@ -35,12 +38,11 @@ void block(const PairColumns& c, const law::Params& p, Index i, vd dt) {
   const vd fa = L::load(c.fa + i);
   const vd rAx = L::mul(fa, dxx), rAy = L::mul(fa, dxy);
   const vd rBx = L::sub(rAx, dxx), rBy = L::sub(rAy, dxy);
-  const vd wA = L::gather(c.w, ia), wB = L::gather(c.w, ib);
   // (vB + ω_B × r_B) − (vA + ω_A × r_A), ω × r = (−ω r_y, ω r_x)
-  const vd vBx = L::add(L::gather(c.vx, ib), L::mul(L::neg(wB), rBy));
-  const vd vBy = L::add(L::gather(c.vy, ib), L::mul(wB, rBx));
-  const vd vAx = L::add(L::gather(c.vx, ia), L::mul(L::neg(wA), rAy));
-  const vd vAy = L::add(L::gather(c.vy, ia), L::mul(wA, rAx));
+  const vd vBx = L::add(vxB, L::mul(L::neg(wB), rBy));
+  const vd vBy = L::add(vyB, L::mul(wB, rBx));
+  const vd vAx = L::add(vxA, L::mul(L::neg(wA), rAy));
+  const vd vAy = L::add(vyA, L::mul(wA, rAx));
   const vd vrx = L::sub(vBx, vAx), vry = L::sub(vBy, vAy);
   const vd dun = L::mul(L::add(L::mul(vrx, nx), L::mul(vry, ny)), dt);
   const vd dus = L::mul(L::add(L::mul(vrx, tx), L::mul(vry, ty)), dt);

@@ -8,8 +8,9 @@
 //   balance is thread-count independent), material (1 B), stone id (4 B), stable id (4 B)
 //   = 8 doubles + 9 B = 73 B/particle.
 // Total ≈ 161 B/particle.
-// Scratch: pair_sums, the force sums of the wide pair pass (32 B/particle; src/forces/forces.cpp),
-//   not state: neither checkpointed nor hashed.
+// Scratch: pair_state and pair_sums, the wide pair pass's copy of the particle state it reads
+//   and its force sums (64 + 32 B/particle; src/forces/forces.cpp), not state: neither
+//   checkpointed nor hashed.
 //
 // Particle indices are the storage order; `id` is the stable id given at generation, kept
 // through the spatial reordering (src/particles/ordering.*) so outputs can refer to it.
@@ -29,6 +30,14 @@ struct alignas(32) ForceSums {
 };
 static_assert(sizeof(ForceSums) == 4 * sizeof(Real), "the wide kernel addresses the records as 4 doubles each");
 
+/// One particle's x, y, vx, vy, ω as a cache line, copied from the columns before each wide
+/// pair pass (forces.cpp): a block of contacts loads each particle's state with one load and
+/// transposes the lanes, instead of five gathers per particle.
+struct alignas(64) PairState {
+  Real x = 0, y = 0, vx = 0, vy = 0, w = 0, spare[3] = {0, 0, 0};
+};
+static_assert(sizeof(PairState) == 8 * sizeof(Real), "the wide kernel addresses the records as 8 doubles each");
+
 struct ParticleStore {
   // hot
   Column<Real> x, y, th, vx, vy, w, fx, fy, mz, inv_m, inv_I;
@@ -38,6 +47,7 @@ struct ParticleStore {
   Column<Index> stone;  ///< stone id, −1 for mortar
   Column<Index> id;     ///< stable id
   // scratch
+  Column<PairState> pair_state;  ///< the wide pair pass's copy of x, y, vx, vy, ω (written at its start)
   Column<ForceSums> pair_sums;  ///< the wide pair pass's sums: zero between passes; the pass sets fx, fy, mz to them
 
   std::size_t size() const { return x.size(); }
@@ -66,6 +76,7 @@ struct ParticleStore {
     f("material", material, kCheckpoint | kVtk);
     f("stone_id", stone, kCheckpoint | kVtk);
     f("id", id, kCheckpoint | kVtk);
+    f("pair_state", pair_state, kHot);
     f("pair_sums", pair_sums, kHot);
   }
 

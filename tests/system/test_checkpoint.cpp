@@ -192,9 +192,10 @@ TEST(CheckpointLayout, Guards) {
   // Not field-table stores, so their members are listed by hand in checkpoint_sections.cpp
   // and run.cpp: a changed size means a member to add there (then update the number here).
   EXPECT_EQ(sizeof(Wall), 176u) << "Wall changed: add the new member to write_walls/read_walls";
-  // AssemblyStats::layout is derived: assemble() redoes it on resume; ParticleStore::pair_sums
-  // is a scratch column of its field table (restored as zeros, sized with the particles)
-  EXPECT_EQ(sizeof(World) - sizeof(Case), 1760u)
+  // AssemblyStats::layout is derived: assemble() redoes it on resume; ParticleStore::pair_state
+  // and pair_sums are scratch columns of its field table (restored as zeros, sized with the
+  // particles; the pair pass writes pair_state before it reads it)
+  EXPECT_EQ(sizeof(World) - sizeof(Case), 1784u)
       << "World changed: give the new member a checkpoint section (checkpoint_sections.cpp)";
   EXPECT_EQ(sizeof(Solver), 664u)
       << "Solver changed: if the new member is run state, add it to ControlState's field table (solver/control_state.hpp)";
