@@ -21,7 +21,7 @@ inline vd damage_1d(vd u, vd up, vd uu, vmask intact) {
 }
 
 template <law::Variant V, bool E>
-void block(const PairColumns& c, const law::Params& p, Index i, vd dt) {
+[[gnu::always_inline]] inline void block(const PairColumns& c, const law::Params& p, Index i, vd dt) {
   using law::Variant;
   constexpr int W = L::W;
   const typename L::index ia = L::load_index(c.a + i), ib = L::load_index(c.b + i);
