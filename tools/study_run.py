@@ -24,7 +24,11 @@ from study_tables import fmt_duration
 # output that cannot be written), 2 = usage (the folder holds another run or is in use by
 # another pm2d), 3 = interrupted (resumable), 4 = the simulation failed (stability guard).
 EXIT_COMPLETED, EXIT_BAD_INPUT, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_FAILED = 0, 1, 2, 3, 4
+# the study's own word for a run that no unit started (the executor was stopped first): like an
+# interrupted run it is done by calling the study again
+EXIT_NOT_RUN = -1
 EXIT_WORDS = {EXIT_COMPLETED: "completed", EXIT_INTERRUPTED: "interrupted (resumable)",
+              EXIT_NOT_RUN: "not run (the study was stopped before it started)",
               EXIT_BAD_INPUT: "refused or failed on its input or files (exit 1)",
               EXIT_USAGE: "refused (exit 2: the folder holds another run or another pm2d writes it)",
               EXIT_FAILED: "failed: stopped by the stability guard (exit 4)"}
@@ -308,3 +312,39 @@ def archive(out, dest, names):
 
 def have_parallel():
     return shutil.which("parallel") is not None
+
+
+# ----------------------------------------------------------------------------- the executors' results
+
+def joblog_codes(lines, runs):
+    """Exit codes per run from GNU parallel's joblog lines (header first; tab-separated Seq,
+    Host, Starttime, JobRuntime, Send, Receive, Exitval, Signal, Command): a unit killed by a
+    signal counts as interrupted; a run with no line was not run (parallel was stopped before
+    it started the unit, or before it recorded it)."""
+    codes = {}
+    for line in list(lines)[1:]:
+        parts = line.rstrip("\n").split("\t")
+        if len(parts) < 9 or "--run-one" not in parts[8]:
+            continue
+        try:
+            name = parts[8].split("--run-one", 1)[1].split()[0].strip("'\"")
+            codes[name] = int(parts[6]) if int(parts[7]) == 0 else EXIT_INTERRUPTED
+        except (IndexError, ValueError):
+            continue
+    return {n: codes.get(n, EXIT_NOT_RUN) for n in runs}
+
+
+def finished_words(codes):
+    """The study's closing words for the runs that did not complete: NAME interrupted / not
+    run / failed."""
+    word = {EXIT_INTERRUPTED: "interrupted", EXIT_NOT_RUN: "not run"}
+    return ", ".join(f"{n} {word.get(c, 'failed')}" for n, c in codes.items() if c != EXIT_COMPLETED)
+
+
+def study_exit(codes):
+    """The study's exit code: 1 when a run failed, 3 when some were interrupted or not run
+    (the same command resumes them), else 0."""
+    bad = [c for c in codes.values() if c != EXIT_COMPLETED]
+    if any(c not in (EXIT_INTERRUPTED, EXIT_NOT_RUN) for c in bad):
+        return EXIT_FAILED
+    return EXIT_INTERRUPTED if bad else EXIT_COMPLETED

@@ -350,7 +350,22 @@ check(len(kept) == 1 and ks.get("steps") == 1000 and "max_steps = 1000" in kc
 # a changed value in urm.toml changes it
 import study_analysis  # noqa: E402
 import study_cases  # noqa: E402
+import study_run  # noqa: E402
 import study_tables  # noqa: E402
+# the executors' results: GNU parallel's joblog when parallel itself was stopped (a unit that
+# ended, one killed by a signal, one never started), and the closing words and exit code
+head = "Seq\tHost\tStarttime\tJobRuntime\tSend\tReceive\tExitval\tSignal\tCommand\n"
+row = "{}\t:\t0\t1\t0\t0\t{}\t{}\tpython3 tools/study --run-one '{}' --out o\n"
+jc = study_run.joblog_codes([head, row.format(1, 0, 0, "urm"), row.format(2, 0, 15, "l1-nb"),
+                             row.format(3, 4, 0, "l1-wb")], ["urm", "l1-nb", "l1-wb", "l1-sb"])
+check(jc == {"urm": 0, "l1-nb": study_run.EXIT_INTERRUPTED, "l1-wb": study_run.EXIT_FAILED,
+             "l1-sb": study_run.EXIT_NOT_RUN}, f"joblog: completed, interrupted, failed, not run ({jc})")
+words = study_run.finished_words(jc)
+check(words == "l1-nb interrupted, l1-wb failed, l1-sb not run", f"closing words ({words!r})")
+del jc["l1-wb"]
+check(study_run.study_exit(jc) == 3 and study_run.study_exit({"urm": 0}) == 0
+      and study_run.study_exit({"urm": 0, "x": 4, "y": -1}) == 1,
+      "exit 3 for interrupted or not-run runs, 1 when one failed, 0 when all completed")
 e_dyn = study_tables.cell(dict(E_initial_GPa=0.3186, fit_points=60, max_ke_ratio_pre_peak=2 * study_analysis.KE_DYNAMIC),
                           "E_initial_GPa", md=True)
 e_qs = study_tables.cell(dict(E_initial_GPa=0.3416, fit_points=60, max_ke_ratio_pre_peak=0.5 * study_analysis.KE_DYNAMIC),
