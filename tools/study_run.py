@@ -342,9 +342,9 @@ def finished_words(codes):
 
 
 def study_exit(codes):
-    """The study's exit code: 1 when a run failed, 3 when some were interrupted or not run
-    (the same command resumes them), else 0."""
+    """The study's exit code (tools/study's usage text): 1 when a run failed or was refused,
+    3 when some were interrupted or not run (the same command resumes them), else 0."""
     bad = [c for c in codes.values() if c != EXIT_COMPLETED]
     if any(c not in (EXIT_INTERRUPTED, EXIT_NOT_RUN) for c in bad):
-        return EXIT_FAILED
+        return 1
     return EXIT_INTERRUPTED if bad else EXIT_COMPLETED
