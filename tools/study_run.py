@@ -81,12 +81,23 @@ def run_one(name, out, quick, pm2d, threads=None, max_steps=None, force=False, s
         return _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets)
 
 
+_BASE_LINE = re.compile(r'^base = "(?:[^"]*/)?([^"/]+)"$', re.M)
+
+
+def same_case(old, text):
+    """Whether two study case texts (study_cases.case_text) describe the same run: equal but
+    for the folder of the matrix case file on the `base` line, i.e. where the repository lies
+    (the inputs digest in the text covers every value of the case chain). So an archived study
+    copied into a clone elsewhere skips and resumes its runs instead of starting them again."""
+    return old is not None and _BASE_LINE.sub(r'base = "\1"', old) == _BASE_LINE.sub(r'base = "\1"', text)
+
+
 def _run_one_locked(name, out, quick, pm2d, threads, max_steps, force, sets):
     d = os.path.join(out, name)
     text = case_text(name, quick, max_steps, sets, pm2d=pm2d)
     case = case_path(out, name)
     old = open(case).read() if os.path.exists(case) else None
-    same = old == text
+    same = same_case(old, text)
     summary = read_summary(d) or {}
     status = summary.get("status")
     if same and not force and status == "completed":
@@ -292,7 +303,7 @@ def archive(out, dest, names):
     (OUT/logs) and pm2d's summary.json, curve.csv, bars.csv and case.resolved.toml, plus the
     study's tables and plots. DEST may hold an earlier archive: files are replaced one by one
     (each written to a temporary name, then renamed). Copied back into a study folder at the
-    same absolute path, completed runs are skipped (same case text) and --collect rebuilds the
+    same absolute path (or into a clone elsewhere: same_case), completed runs are skipped (same case text) and --collect rebuilds the
     tables, keeping the damage maps already in plots/. Returns the names archived."""
     pdir = os.path.join(out, "plots")
     plots = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []

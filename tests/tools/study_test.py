@@ -366,6 +366,13 @@ del jc["l1-wb"]
 check(study_run.study_exit(jc) == 3 and study_run.study_exit({"urm": 0}) == 0
       and study_run.study_exit({"urm": 0, "x": 4, "y": -1}) == 1,
       "exit 3 for interrupted or not-run runs, 1 when one failed, 0 when all completed")
+# the same case text wherever the repository lies (an archived study copied into another
+# clone), but not with another digest or another matrix case
+t1 = '# inputs abc\nbase = "/a/b/cases/walls/l2-sb.toml"\nrun.name = "l2-sb"\n'
+check(study_run.same_case(t1, t1.replace("/a/b/", "/home/u/pm2d/"))
+      and not study_run.same_case(t1, t1.replace("abc", "abd"))
+      and not study_run.same_case(t1, t1.replace("walls/l2-sb", "walls/l3-sb"))
+      and not study_run.same_case(None, t1), "same_case: another clone's path is the same run, another digest or case is not")
 e_dyn = study_tables.cell(dict(E_initial_GPa=0.3186, fit_points=60, max_ke_ratio_pre_peak=2 * study_analysis.KE_DYNAMIC),
                           "E_initial_GPa", md=True)
 e_qs = study_tables.cell(dict(E_initial_GPa=0.3416, fit_points=60, max_ke_ratio_pre_peak=0.5 * study_analysis.KE_DYNAMIC),
