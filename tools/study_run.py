@@ -28,7 +28,6 @@ EXIT_COMPLETED, EXIT_BAD_INPUT, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_FAILED = 0, 1
 # interrupted run it is done by calling the study again
 EXIT_NOT_RUN = -1
 EXIT_WORDS = {EXIT_COMPLETED: "completed", EXIT_INTERRUPTED: "interrupted (resumable)",
-              EXIT_NOT_RUN: "not run (the study was stopped before it started)",
               EXIT_BAD_INPUT: "refused or failed on its input or files (exit 1)",
               EXIT_USAGE: "refused (exit 2: the folder holds another run or another pm2d writes it)",
               EXIT_FAILED: "failed: stopped by the stability guard (exit 4)"}
@@ -303,7 +302,7 @@ def archive(out, dest, names):
     (OUT/logs) and pm2d's summary.json, curve.csv, bars.csv and case.resolved.toml, plus the
     study's tables and plots. DEST may hold an earlier archive: files are replaced one by one
     (each written to a temporary name, then renamed). Copied back into a study folder at the
-    same absolute path (or into a clone elsewhere: same_case), completed runs are skipped (same case text) and --collect rebuilds the
+    same absolute path or into another clone (same_case), completed runs are skipped and --collect rebuilds the
     tables, keeping the damage maps already in plots/. Returns the names archived."""
     pdir = os.path.join(out, "plots")
     plots = sorted(p for p in os.listdir(pdir) if p.endswith(".png")) if os.path.isdir(pdir) else []

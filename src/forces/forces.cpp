@@ -117,11 +117,11 @@ void zero_forces_omp(World& w) {
 
 // On the wide path the pass first copies each particle's x, y, vx, vy, ω into its 64-byte
 // record of P.pair_state, which the blocks load whole (per block, one load per particle and a
-// transpose instead of five gathers per side of the contacts). It sums each particle's forces in its 32-byte record of P.pair_sums
-// (one 256-bit add per particle and contact instead of three scalar ones), then sets fx, fy,
-// mz to the records and clears them for the next pass (records are zero between passes: they
-// start zero when allocated, and are not state, so neither a checkpoint nor a reordering has
-// other values). Bitwise the scalar path, which zeroes fx, fy, mz and adds the contacts to
+// transpose instead of five gathers per side of the contacts). It sums each particle's
+// forces in its 32-byte record of P.pair_sums (one 256-bit add per particle and contact
+// instead of three scalar ones), then sets fx, fy, mz to the records and clears them for the
+// next pass (records are zero between passes: they start zero when allocated, and are not
+// state, so neither a checkpoint nor a reordering has other values). Bitwise the scalar path, which zeroes fx, fy, mz and adds the contacts to
 // them: a record starts at +0 and takes the particle's contacts in the scalar loop's order,
 // and a sum that starts from +0 is never −0 (x + (−x) = +0 when rounding to nearest), so
 // (+0) + r = r. (No zeroing pass: the last loop sets the forces.)
