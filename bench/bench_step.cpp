@@ -13,7 +13,9 @@
 //   BM_Atomics/<threads>          alternative: uncoloured loop with `omp atomic` accumulation
 //   BM_ThreadBuffers/<threads>    alternative: uncoloured loop into per-thread force buffers,
 //                                 then a reduction over threads
-//   BM_Barrier/<threads>          one OpenMP barrier (the cost of a colour beyond its contacts)
+//   BM_Barrier/<threads>          one OpenMP barrier
+//   BM_TeamBarrier/<threads>      one barrier of the step's phases (core/spin_barrier.hpp: the
+//                                 cost of a colour beyond its contacts)
 //   BM_Colouring                  colouring time of the whole contact set
 // Counter `updates/s` = (pair + wall contacts) per second; the first is the headline figure.
 // Assembly: cases/bench/rect50k.toml (override with PM2D_BENCH_CASE=path), or a run's state
@@ -27,6 +29,7 @@
 #include <numeric>
 #include <random>
 
+#include "core/spin_barrier.hpp"
 #include "forces/forces.hpp"
 #include "forces/pair_wide.hpp"
 #include "io/case_file.hpp"
@@ -263,6 +266,19 @@ void BM_Barrier(benchmark::State& st) {
                                                               benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Barrier)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The step phases' barrier (core/spin_barrier.hpp), the same way.
+void BM_TeamBarrier(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  constexpr int kBarriers = 1000;
+  for (auto _ : st) {
+#pragma omp parallel
+    for (int k = 0; k < kBarriers; ++k) team_barrier();
+  }
+  st.counters["s/barrier"] = benchmark::Counter(kBarriers, benchmark::Counter::kIsIterationInvariantRate |
+                                                              benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TeamBarrier)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void BM_Colouring(benchmark::State& st) {
   const World& w0 = base_world();

@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include "core/spin_barrier.hpp"
+
 #include "forces/pair_kernel.hpp"
 #include "forces/pair_wide.hpp"
 
@@ -66,9 +68,7 @@ void pair_batch_wide(World& w, const wide::PairColumns& cols, const law::Params&
   wide::pair_range_wide<V, E>(cols, prm, lo, hi, w.dt);
   if (t == nt - 1)
     for (Index i = bt.begin + W * blocks; i < bt.end; ++i) pair_one_sums<V, E>(w, prm, i);
-  if (barrier) {
-#pragma omp barrier
-  }
+  if (barrier) team_barrier();
 }
 
 // `barrier` is false for a batch followed by another batch of the same colour: batches of one
@@ -95,15 +95,18 @@ void pair_batch(World& w, const wide::PairColumns& cols, const law::Params& prm,
   }
 }
 
+// The pair batches' barrier rule (only a colour's last batch, and a serial batch, end with a
+// barrier).
 template <law::Variant V, bool E>
-void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch& bt) {
+void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch& bt, bool barrier) {
   if (bt.serial()) {
-#pragma omp single
+#pragma omp single nowait
     for (Index i = bt.begin; i < bt.end; ++i) wall_one<V, E>(w.P, w.WC, prm, wk, i, w.dt);
   } else {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (Index i = bt.begin; i < bt.end; ++i) wall_one<V, E>(w.P, w.WC, prm, wk, i, w.dt);
   }
+  if (barrier || bt.serial()) team_barrier();
 }
 
 }  // namespace
@@ -132,11 +135,12 @@ void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   const bool sums = wide::mode() != wide::Mode::Scalar;
   if (sums) {
     // the state records the blocks load (a copy: the blocks compute with the same values)
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (Index i = 0; i < n; ++i) {
       PairState& q = P.pair_state[i];
       q.x = P.x[i]; q.y = P.y[i]; q.vx = P.vx[i]; q.vy = P.vy[i]; q.w = P.w[i];
     }
+    team_barrier();
   } else {
     zero_forces_omp(w);
   }
@@ -149,19 +153,23 @@ void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
     });
   }
   if (sums) {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (Index i = 0; i < n; ++i) {
       ForceSums& r = P.pair_sums[i];
       P.fx[i] = r.x; P.fy[i] = r.y; P.mz[i] = r.z;
       r = ForceSums{};
     }
+    team_barrier();
   }
 }
 
 void wall_forces_omp(World& w, const LawTable& lt, const std::vector<WallKin>& wk, bool energy) {
-  for (const Batch& bt : w.WC.batches) {
+  const std::vector<Batch>& B = w.WC.batches;
+  for (std::size_t k = 0; k < B.size(); ++k) {
+    const Batch& bt = B[k];
+    const bool barrier = k + 1 == B.size() || B[k + 1].colour != bt.colour;
     with_variant(lt.variant[bt.key], energy, [&](auto vtag, auto etag) {
-      wall_batch<decltype(vtag)::value, decltype(etag)::value>(w, lt.params[bt.key], wk.data(), bt);
+      wall_batch<decltype(vtag)::value, decltype(etag)::value>(w, lt.params[bt.key], wk.data(), bt, barrier);
     });
   }
 }

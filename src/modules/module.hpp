@@ -73,6 +73,9 @@ class Module {
   virtual void after_masses(World&) {}
 
   // --- phases of the step (src/solver/step.cpp, in this order) ---------------------------
+  // The *_omp hooks run on every thread of the step's team: a hook's loops are `omp for`
+  // worksharing, and the hook returns after a barrier (team_barrier(), core/spin_barrier.hpp,
+  // or an OpenMP one), so that the next phase sees everything it wrote.
   /// Serial, before the parallel region (e.g. bodies slaved to the module's nodes).
   virtual void before_step(World&) {}
   /// Before the contact forces (e.g. rebuild a neighbour list).

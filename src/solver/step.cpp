@@ -22,6 +22,11 @@
 //   │  ── end of the region ────────────────────────────────────────────────────────────────
 //   └ step + 1; the quasi-static peak sampled every guard interval     serial
 //
+// Each phase's loop is `omp for … nowait` and ends with team_barrier() (core/spin_barrier.hpp)
+// where the next phase reads what it wrote: a spinning barrier of two atomics, a third of the
+// cost of OpenMP's barrier at 2 threads and nothing in a team of one (docs/results/
+// performance.md, "Barriers"). A module's phases follow the same rule.
+//
 // A module's hooks run in registry order (src/modules/registry.cpp); a scene without a
 // module does not have it in World::modules and runs none of its phases. Masses come from
 // density scaling (default, Δt = 1) or are real with the critical Δt (docs/model.md §1). All
@@ -30,6 +35,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/spin_barrier.hpp"
 #include "kernels/integrator.hpp"
 #include "solver/solver.hpp"
 
@@ -60,8 +66,9 @@ void Solver::step() {
 #pragma omp single
       adapt_rate_single(r);
     }
-#pragma omp single
+#pragma omp single nowait
     walls_single();
+    team_barrier();
     integrate_omp();
     for (const ModulePtr& m : w_.modules) m->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
   }
@@ -102,7 +109,7 @@ PM2D_SIMD_CLONES void integrate_lanes(ParticleStore& P, Real a, Real dt) {
   const Real *fx = P.fx.data(), *fy = P.fy.data(), *mz = P.mz.data(), *inv_m = P.inv_m.data(), *inv_I = P.inv_I.data();
   const Real* m = P.m.data();
   Real* e_damp = P.e_damp.data();
-#pragma omp for simd schedule(static)
+#pragma omp for simd schedule(static) nowait
   for (Index i = 0; i < n; ++i) {
     const Real Fy = Grav ? fy[i] - 9.81 * m[i] : fy[i];
     Real pw = integ::damped_dof(x[i], vx[i], fx[i], inv_m[i], a, dt);
@@ -110,6 +117,7 @@ PM2D_SIMD_CLONES void integrate_lanes(ParticleStore& P, Real a, Real dt) {
     pw += integ::damped_dof(th[i], w[i], mz[i], inv_I[i], a, dt);
     e_damp[i] -= pw * dt;
   }
+  team_barrier();
 }
 
 }  // namespace

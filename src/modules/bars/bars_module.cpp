@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "core/hash.hpp"
+#include "core/spin_barrier.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
 #include "kernels/integrator.hpp"
@@ -284,15 +285,18 @@ void FrameModule::element_step(Index e) {
 void FrameModule::forces_omp(World& w) {
   const Index nl = link.size(), nn = frame.nodes.size();
   const Real dt = w.dt;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (Index l = 0; l < nl; ++l) link_step(link, frame, w.P, dt, l);
-#pragma omp for schedule(static)
+  team_barrier();
+#pragma omp for schedule(static) nowait
   for (Index k = 0; k < nn; ++k) link_gather_node(link, frame, k);
+  team_barrier();
   for (const std::vector<Index>* batch : {&batches_.even, &batches_.odd}) {
     const Index ne = static_cast<Index>(batch->size());
     const Index* ids = batch->data();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (Index q = 0; q < ne; ++q) element_step(ids[q]);
+    team_barrier();
   }
 }
 
@@ -312,7 +316,7 @@ void FrameModule::integrate_omp(World& w, double damping, double dt) {
   FrameNodes& n = frame.nodes;
   FrameNodeTally& T = node_tally;
   const Index nn = n.size();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (Index k = 0; k < nn; ++k) {
     const std::uint8_t fx = n.fix[k];
     const bool fu = fx & kFixU, fv = fx & kFixV, ft = fx & kFixTheta;
@@ -331,8 +335,10 @@ void FrameModule::integrate_omp(World& w, double damping, double dt) {
       T.e_ext[k] += p * dt;
     }
   }
-#pragma omp single
+  team_barrier();
+#pragma omp single nowait
   sync_plates(w);
+  team_barrier();
 }
 
 std::vector<BarProfileRow> FrameModule::bar_profile() const {
