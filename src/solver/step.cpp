@@ -3,7 +3,7 @@
 //   one step t → t+Δt                                                 who
 //   ┌ before_step          plate walls follow their bar end nodes      modules (bars), serial
 //   ├ wall kinematics      each wall's motion over the step            serial
-//   │  ── one OpenMP parallel region ───────────────────────────────────────────────────────
+//   │  ── one OpenMP parallel region (none at one thread) ─────────────────────────────────
 //   ├ before_forces_omp    new-contact list rebuilt when the skin is   modules (new contacts)
 //   │                      used up
 //   ├ zero forces                                                      omp for
@@ -35,6 +35,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 #include "core/spin_barrier.hpp"
 #include "kernels/integrator.hpp"
 #include "solver/solver.hpp"
@@ -55,8 +57,10 @@ void Solver::step() {
   w_.modules.each([&](Module& m) { m.before_step(w_); });
   wall_kinematics(w_, wk_);
   const bool adapt = w_.cs.loading.mode == LoadingMode::Adaptive && (w_.step + 1) % kAdaptEvery == 0;
-#pragma omp parallel if (parallel_)
-  {
+  // One thread: the phases run on the calling thread, outside a parallel region (their
+  // worksharing constructs then run whole; a region of one thread would still cost a futex
+  // call at its end).
+  const auto phases = [&] {
     for (const ModulePtr& m : w_.modules) m->before_forces_omp(w_);
     pair_forces_omp(w_, lt_, ctl.energy);  // sets the forces: no zeroing pass
     wall_forces_omp(w_, lt_, wk_, ctl.energy);
@@ -71,6 +75,12 @@ void Solver::step() {
     team_barrier();
     integrate_omp();
     for (const ModulePtr& m : w_.modules) m->integrate_omp(w_, w_.cs.solver.damping, w_.dt);
+  };
+  if (parallel_ && omp_get_max_threads() > 1) {
+#pragma omp parallel
+    phases();
+  } else {
+    phases();
   }
   ++w_.step;
   sample_quasi_static_peak();
