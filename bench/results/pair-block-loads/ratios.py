@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
-"""Prints, for every ab-*.json here (bench/run --ab), each benchmark's medians of A and B, the
-median of the rounds' A/B ratios, the ratio of the best (lowest) times, and every round's ratio."""
+"""Prints, for every ab-*.json in the folders named (default: this script's folder; bench/run
+--ab writes them), each benchmark's medians of A and B, the median of the rounds' A/B
+ratios, the ratio of the best (lowest) times, and every round's ratio.
+
+usage: python3 ratios.py [FOLDER ...]"""
 import glob
 import json
 import os
 import statistics as S
+import sys
 
-here = os.path.dirname(os.path.abspath(__file__))
-for path in sorted(glob.glob(os.path.join(here, "ab-*.json"))):
+folders = sys.argv[1:] or [os.path.dirname(os.path.abspath(__file__))]
+for path in sorted(p for f in folders for p in glob.glob(os.path.join(f, "ab-*.json"))):
     d = json.load(open(path))
     for case, res in d["results"].items():
         for name, v in res.items():
