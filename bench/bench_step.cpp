@@ -16,6 +16,8 @@
 //   BM_Barrier/<threads>          one OpenMP barrier
 //   BM_TeamBarrier/<threads>      one barrier of the step's phases (core/spin_barrier.hpp: the
 //                                 cost of a colour beyond its contacts)
+//   BM_Triad/<threads>/<MiB>      the STREAM triad over arrays of MiB in all (the roofline's
+//                                 bandwidths: 12 MiB in the L3, 768 MiB from DRAM)
 //   BM_Colouring                  colouring time of the whole contact set
 // Counter `updates/s` = (pair + wall contacts) per second; the first is the headline figure.
 // Assembly: cases/bench/rect50k.toml (override with PM2D_BENCH_CASE=path), or a run's state
@@ -28,6 +30,7 @@
 #include <memory>
 #include <numeric>
 #include <random>
+#include <vector>
 
 #include "core/spin_barrier.hpp"
 #include "forces/forces.hpp"
@@ -279,6 +282,26 @@ void BM_TeamBarrier(benchmark::State& st) {
                                                               benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_TeamBarrier)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The machine's bandwidth for the roofline (docs/results/performance.md): the STREAM triad
+// a = b + 3 c over three arrays of MiB/3 each, counted as STREAM counts it (two arrays read,
+// one written, 24 B per element; the write-allocate read is not counted). 12 MiB fits the L3
+// of the development machines, 768 MiB does not (DRAM).
+void BM_Triad(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  const std::size_t n = (static_cast<std::size_t>(st.range(1)) << 20) / (3 * sizeof(double));
+  std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
+  const auto len = static_cast<std::ptrdiff_t>(n);
+  for (auto _ : st) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < len; ++i) a[i] = b[i] + 3.0 * c[i];
+    benchmark::ClobberMemory();
+  }
+  st.counters["bytes/s"] = benchmark::Counter(static_cast<double>(3 * n * sizeof(double)),
+                                              benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Triad)->Args({1, 12})->Args({2, 12})->Args({1, 768})->Args({2, 768})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Colouring(benchmark::State& st) {
   const World& w0 = base_world();
