@@ -23,8 +23,8 @@
 //   └ step + 1; the quasi-static peak sampled every guard interval     serial
 //
 // Each phase's loop is `omp for … nowait` and ends with team_barrier() (core/spin_barrier.hpp)
-// where the next phase reads what it wrote: a spinning barrier of two atomics, a third of the
-// cost of OpenMP's barrier at 2 threads and nothing in a team of one (docs/results/
+// where the next phase reads what it wrote: a spinning barrier of two atomics, a quarter of the
+// cost of OpenMP's barrier at 2 threads or less, and nothing in a team of one (docs/results/
 // performance.md, "Barriers"). A module's phases follow the same rule.
 //
 // A module's hooks run in registry order (src/modules/registry.cpp); a scene without a
