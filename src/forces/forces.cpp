@@ -95,8 +95,10 @@ void pair_batch(World& w, const wide::PairColumns& cols, const law::Params& prm,
   }
 }
 
-// The pair batches' barrier rule (only a colour's last batch, and a serial batch, end with a
-// barrier).
+/// Batch K is the last of its colour (the batches of one colour share no particle, so only
+/// the colour's last batch needs a barrier after it; a serial batch always has one).
+bool ends_colour(const std::vector<Batch>& B, std::size_t k) { return k + 1 == B.size() || B[k + 1].colour != B[k].colour; }
+
 template <law::Variant V, bool E>
 void wall_batch(World& w, const law::Params& prm, const WallKin* wk, const Batch& bt, bool barrier) {
   if (bt.serial()) {
@@ -147,7 +149,7 @@ void pair_forces_omp(World& w, const LawTable& lt, bool energy) {
   const wide::PairColumns cols = pair_columns(w);
   for (std::size_t k = 0; k < B.size(); ++k) {
     const Batch& bt = B[k];
-    const bool barrier = k + 1 == B.size() || B[k + 1].colour != bt.colour || bt.serial();
+    const bool barrier = ends_colour(B, k) || bt.serial();
     with_variant(lt.variant[bt.key], energy, [&](auto vtag, auto etag) {
       pair_batch<decltype(vtag)::value, decltype(etag)::value>(w, cols, lt.params[bt.key], bt, barrier);
     });
@@ -167,7 +169,7 @@ void wall_forces_omp(World& w, const LawTable& lt, const std::vector<WallKin>& w
   const std::vector<Batch>& B = w.WC.batches;
   for (std::size_t k = 0; k < B.size(); ++k) {
     const Batch& bt = B[k];
-    const bool barrier = k + 1 == B.size() || B[k + 1].colour != bt.colour;
+    const bool barrier = ends_colour(B, k);
     with_variant(lt.variant[bt.key], energy, [&](auto vtag, auto etag) {
       wall_batch<decltype(vtag)::value, decltype(etag)::value>(w, lt.params[bt.key], wk.data(), bt, barrier);
     });

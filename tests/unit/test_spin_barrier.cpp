@@ -70,11 +70,19 @@ TEST(SpinBarrier, PlainWritesBeforeAreSeenAfter) {
 }
 
 TEST(SpinBarrier, ATeamOfOneAndNoTeamReturnAtOnce) {
+  // None of these waits for a second thread (a wrong count would hang until ctest's timeout);
+  // the passes counted are the ones that returned.
+  int passed = 0;
   team_barrier();  // outside a parallel region
+  ++passed;
 #pragma omp parallel num_threads(1)
-  for (int k = 0; k < 1000; ++k) team_barrier();
+  for (int k = 0; k < 1000; ++k) {
+    team_barrier();
+    ++passed;
+  }
   SpinBarrier b;
   b.wait(1);
   b.wait(0);
-  SUCCEED();  // reaching here is the check: none of these waits for a second thread
+  passed += 2;
+  EXPECT_EQ(passed, 1003);
 }
