@@ -156,6 +156,7 @@ def bench_pm2d(pm2d, case, sets, threads, seconds, repeat, work, lock):
             "seconds": best["step_seconds"], "updates_per_s": contacts * steps / best["step_seconds"],
             "samples": [contacts * steps / x["step_seconds"] for x in runs],
             "particles": particle_count(best), "version": best.get("version", "?"),
+            "commit": best.get("commit", "?"),
             "state_hash": best.get("state_hash"), "same_hash_every_run": len(hashes) == 1,
             "load": load, "other_load_cores": m.other_cores}
 
@@ -202,6 +203,8 @@ def tool_versions(work):
         with contextlib.suppress(OSError):
             v["lammps"] = (wd / "log.lammps").read_text().splitlines()[0].strip()
             break
+    # the repository's HEAD when the table is written (the binary's own commit, which the
+    # table names, is pm2d's summary.json `commit`: the two differ when commits land meanwhile)
     with contextlib.suppress(Exception):
         v["git"] = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
                                   text=True).stdout.strip()
@@ -275,8 +278,8 @@ Written by `bench/side_by_side.py` ({meta['command']}) on {meta['date']}.
 - Load average at start: {meta['load_start']} (1, 5, 15 min); per measurement: in the JSON beside this file.
 - Case: `{meta['case']}`{(' with ' + ', '.join('`' + s + '`' for s in meta['sets'])) if meta['sets'] else ''};
   {rows[0]['particles']:,} particles, {meta['pairs']:,} particle contacts.
-- Versions: pm2d {rows[0].get('version', '?')} (`{meta['pm2d']}`, built {meta['pm2d_built']}; source git
-  {v.get('git', '?')}), YADE {v.get('yade', '(not run)')}, {v.get('lammps', 'LAMMPS (not run)')}.
+- Versions: pm2d {rows[0].get('version', '?')} (`{meta['pm2d']}`, built {meta['pm2d_built']} from commit
+  {rows[0].get('commit', '?')}; repository at {v.get('git', '?')}), YADE {v.get('yade', '(not run)')}, {v.get('lammps', 'LAMMPS (not run)')}.
 - Per code and thread count: a probe, then {args.repeat} timed run(s) of about {args.seconds:g} s; the
   table has the best. "other load": CPU time (in cores) that the rest of the machine used
   during the measurement — the figures are trustworthy where it is near 0.
